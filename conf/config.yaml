@@ -1,0 +1,33 @@
+# gaitlab's root config: one option per group, then the sections that are not groups.
+# Every value here can be overridden on the command line, e.g. `train.seed=3`.
+defaults:
+  - style: paper
+  - command: forward
+  - ablation: none
+  - ppo: paper
+  - sim: paper
+  - robot: cassie
+  - _self_
+
+task:
+  episode_steps: 600           # truncation, control steps (18 s at 0.03 s)
+  min_pelvis_height: 0.6       # m, termination (eq. 8)
+  max_pelvis_height: 1.2       # m, termination (eq. 8)
+  tracking_radius: 0.6         # m, plus |v_c|: allowed distance to the commanded path (eq. 9)
+  nominal_pelvis_height: 1.03  # m, z_t of the commanded path (authors' code)
+  truncate_target: false       # true: the authors' integer-truncated target (a bug that loosens eq. 9)
+  penalize_vertical_velocity: false  # true: the authors' code adds v_z^2 to the velocity error (eq. 5)
+
+train:
+  total_timesteps: 40000000    # the authors' script
+  seed: 0
+  n_envs: 16
+  threads: null                # physics threads; null = all cores
+  torch_threads: null          # PPO update threads; null = all cores (collection always uses 1; docs/performance.md)
+  checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096)
+  eval_episodes: 10            # deterministic evaluation at the end of training; 0 = none
+  device: cpu
+
+run:
+  name: null                   # null = <style>-<command>-<ablation>-<timestamp>
+  root: runs

@@ -1,0 +1,19 @@
+# Sec. IV-A: 16 envs x 256 steps, minibatch 128, separate 512-512 ReLU nets, SB3 defaults otherwise.
+# Keys are stable-baselines3's PPO keyword arguments, verbatim.
+name: paper
+n_steps: 256
+batch_size: 128
+n_epochs: 10
+learning_rate: 0.0003
+gamma: 0.99
+gae_lambda: 0.95
+clip_range: 0.2
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
+policy_kwargs:
+  net_arch:
+    pi: [512, 512]
+    vf: [512, 512]
+  activation_fn: relu
+  log_std_init: 0.0

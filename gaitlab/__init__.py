@@ -1,0 +1,35 @@
+"""gaitlab: learn bipedal gaits with custom styles from sine-wave foot-height references.
+
+Importing gaitlab registers the Gymnasium environment ``gaitlab/CassieSine-v0``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import gymnasium
+
+if TYPE_CHECKING:
+    from gaitlab.config import Config
+    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.vec_env import ThreadedVecEnv
+
+__version__ = "0.1.0"
+ENV_ID = "gaitlab/CassieSine-v0"
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="gaitlab.envs.cassie:CassieSineEnv")
+
+
+def make_env(cfg: "Config", render_mode: str | None = None) -> "CassieSineEnv":
+    """The Gymnasium environment for a composed config."""
+    from gaitlab.envs.cassie import CassieSineEnv
+
+    return CassieSineEnv(cfg, render_mode=render_mode)
+
+
+def make_vec_env(cfg: "Config", n_envs: int | None = None, threads: int | None = None) -> "ThreadedVecEnv":
+    """An SB3 VecEnv of `n_envs` (default train.n_envs) envs stepped in a thread pool (default train.threads)."""
+    from gaitlab.vec_env import ThreadedVecEnv
+
+    return ThreadedVecEnv.from_config(cfg, n_envs or cfg.train.n_envs, threads or cfg.train.threads)

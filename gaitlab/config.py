@@ -1,0 +1,341 @@
+"""Typed configuration: Hydra composes conf/, OmegaConf checks it against these dataclasses.
+
+The YAML files in conf/ hold every value; the dataclasses below are only the schema. Library
+code takes a `Config`, never a raw DictConfig.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Optional
+
+from omegaconf import MISSING, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from gaitlab.errors import ConfigError
+
+GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
+
+
+@dataclass
+class StyleConfig:
+    """The reference's shape (eq. 11-12)."""
+
+    name: str = MISSING
+    clearance: float = MISSING  # m, peak foot height h - dh
+    double_support_ratio: float = MISSING  # dh / h
+    period: float = MISSING  # s
+
+    @property
+    def amplitude(self) -> float:
+        """h of eq. 11 (m)."""
+        return self.clearance / (1.0 - self.double_support_ratio)
+
+    @property
+    def offset(self) -> float:
+        """dh of eq. 11 (m)."""
+        return self.double_support_ratio * self.amplitude
+
+
+@dataclass
+class CommandConfig:
+    name: str = MISSING
+    vx: float = MISSING  # m/s
+    vy: float = MISSING  # m/s
+
+
+@dataclass
+class AblationConfig:
+    """Weights of eq. 1 and whether r_I is normalized (eq. 3)."""
+
+    name: str = MISSING
+    imitation_weight: float = MISSING
+    performance_weight: float = MISSING
+    normalize_imitation: bool = MISSING
+
+
+@dataclass
+class NetArch:
+    pi: list[int] = MISSING
+    vf: list[int] = MISSING
+
+
+@dataclass
+class PolicyKwargs:
+    net_arch: NetArch = MISSING
+    activation_fn: str = MISSING  # relu | tanh | elu
+    log_std_init: float = MISSING
+
+
+@dataclass
+class PPOConfig:
+    """stable-baselines3 PPO keyword arguments, verbatim names."""
+
+    name: str = MISSING
+    n_steps: int = MISSING
+    batch_size: int = MISSING
+    n_epochs: int = MISSING
+    learning_rate: float = MISSING
+    gamma: float = MISSING
+    gae_lambda: float = MISSING
+    clip_range: float = MISSING
+    ent_coef: float = MISSING
+    vf_coef: float = MISSING
+    max_grad_norm: float = MISSING
+    policy_kwargs: PolicyKwargs = MISSING
+
+
+@dataclass
+class SimConfig:
+    name: str = MISSING
+    timestep: float = MISSING  # s
+    control_period: float = MISSING  # s
+    integrator: Optional[str] = None  # None keeps the model's
+    solver: Optional[str] = None
+    iterations: Optional[int] = None
+    ls_iterations: Optional[int] = None
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per action."""
+        return round(self.control_period / self.timestep)
+
+
+@dataclass
+class RobotConfig:
+    name: str = MISSING
+    mjcf: Optional[str] = None  # None = MuJoCo Menagerie
+    menagerie_model: str = MISSING
+    menagerie_entry: str = MISSING
+    foot_height_offset: float = MISSING  # m
+    kp: list[float] = MISSING  # per leg motor, N m / rad
+    kd: list[float] = MISSING  # per leg motor, N m s / rad
+    nominal_targets: list[float] = MISSING  # rad
+    action_limit: float = MISSING  # rad
+
+
+@dataclass
+class TaskConfig:
+    episode_steps: int = MISSING
+    min_pelvis_height: float = MISSING  # m
+    max_pelvis_height: float = MISSING  # m
+    tracking_radius: float = MISSING  # m
+    nominal_pelvis_height: float = MISSING  # m
+    truncate_target: bool = MISSING
+    penalize_vertical_velocity: bool = MISSING
+
+
+@dataclass
+class TrainConfig:
+    total_timesteps: int = MISSING
+    seed: int = MISSING
+    n_envs: int = MISSING
+    threads: Optional[int] = None  # None = all cores
+    torch_threads: Optional[int] = None  # PPO update; None = all cores
+    checkpoint_every: int = MISSING  # samples
+    eval_episodes: int = MISSING
+    device: str = MISSING
+
+
+@dataclass
+class RunConfig:
+    name: Optional[str] = None
+    root: str = MISSING
+
+
+@dataclass
+class Config:
+    style: StyleConfig = field(default_factory=StyleConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    ablation: AblationConfig = field(default_factory=AblationConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+
+
+def config_dir() -> Path:
+    """The folder holding config.yaml and one subfolder per group."""
+    return Path(str(resources.files("gaitlab.conf")))
+
+
+def group_options(group: str) -> list[str]:
+    """Option names of a config group (the YAML file stems)."""
+    return sorted(p.stem for p in (config_dir() / group).glob("*.yaml"))
+
+
+def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Composes conf/ with Hydra overrides and returns the validated, typed config.
+
+    Args:
+        overrides: Hydra override strings, e.g. ``["style=clearance_0.20", "command.vx=0.3"]``.
+
+    Raises:
+        ConfigError: one line naming the bad key or value and what is allowed.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.errors import HydraException
+
+    overrides = list(overrides)
+    for override in overrides:
+        _check_override(override)
+    try:
+        with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+            raw = hydra_compose(config_name="config", overrides=overrides)
+    except (HydraException, OmegaConfBaseException) as error:
+        raise ConfigError(_first_line(error)) from None
+    return from_container(OmegaConf.to_container(raw, resolve=True))
+
+
+def from_container(data: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Builds a validated Config from plain data (e.g. a run's config.yaml) plus `key=value` overrides."""
+    for override in overrides:
+        _check_override(override, allow_groups=False)
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(Config), data, OmegaConf.from_dotlist(list(overrides)))
+        cfg = OmegaConf.to_object(merged)
+    except OmegaConfBaseException as error:
+        raise ConfigError(_omegaconf_message(error)) from None
+    validate(cfg)
+    return cfg
+
+
+def to_container(cfg: Config) -> dict[str, Any]:
+    """The config as plain data, for config.yaml."""
+    return dataclasses.asdict(cfg)
+
+
+def save(cfg: Config, path: Path) -> None:
+    from gaitlab.runs import write_atomic
+
+    write_atomic(path, OmegaConf.to_yaml(OmegaConf.create(to_container(cfg))))
+
+
+def load(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Reads a resolved config.yaml written by `save`."""
+    try:
+        data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    except (OSError, OmegaConfBaseException, ValueError) as error:
+        raise ConfigError(f"{path}: not a readable gaitlab config ({_first_line(error)})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not a gaitlab config")
+    return from_container(data, overrides)
+
+
+def validate(cfg: Config) -> None:
+    """Checks what the schema's types cannot: ranges, finiteness and the robot model's existence."""
+    style, sim = cfg.style, cfg.sim
+    _require(style.clearance > 0, "style.clearance", style.clearance, "must be > 0 (m)")
+    _require(
+        0 <= style.double_support_ratio < 1,
+        "style.double_support_ratio",
+        style.double_support_ratio,
+        "must be in [0, 1): dh must stay below h",
+    )
+    _require(sim.timestep > 0, "sim.timestep", sim.timestep, "must be > 0 (s)")
+    _require(sim.control_period >= sim.timestep, "sim.control_period", sim.control_period, "must be >= sim.timestep")
+    _require(
+        math.isclose(sim.substeps * sim.timestep, sim.control_period, rel_tol=1e-6),
+        "sim.control_period",
+        sim.control_period,
+        f"must be a whole number of sim.timestep={sim.timestep}",
+    )
+    _require(
+        style.period >= 2 * sim.control_period,
+        "style.period",
+        style.period,
+        f"must be > 0 and at least two control steps ({2 * sim.control_period:g} s)",
+    )
+    for key in ("vx", "vy"):
+        value = getattr(cfg.command, key)
+        _require(math.isfinite(value), f"command.{key}", value, "must be a finite number (m/s)")
+    for key in ("total_timesteps", "n_envs", "checkpoint_every"):
+        value = getattr(cfg.train, key)
+        _require(value > 0, f"train.{key}", value, "must be a positive integer")
+    _require(cfg.train.eval_episodes >= 0, "train.eval_episodes", cfg.train.eval_episodes, "must be >= 0")
+    for key in ("threads", "torch_threads"):
+        value = getattr(cfg.train, key)
+        _require(value is None or value > 0, f"train.{key}", value, "must be a positive integer or null (all cores)")
+    _require(cfg.task.episode_steps > 0, "task.episode_steps", cfg.task.episode_steps, "must be a positive integer")
+    for key in ("n_steps", "batch_size", "n_epochs"):
+        value = getattr(cfg.ppo, key)
+        _require(value > 0, f"ppo.{key}", value, "must be a positive integer")
+    _require(
+        cfg.ppo.policy_kwargs.activation_fn in ACTIVATIONS,
+        "ppo.policy_kwargs.activation_fn",
+        cfg.ppo.policy_kwargs.activation_fn,
+        f"must be one of: {', '.join(ACTIVATIONS)}",
+    )
+    for key in ("kp", "kd", "nominal_targets"):
+        value = getattr(cfg.robot, key)
+        _require(len(value) == 5, f"robot.{key}", list(value), "needs 5 numbers (hip roll, hip yaw, hip pitch, knee, foot)")
+    if cfg.robot.mjcf is not None:
+        _require(Path(cfg.robot.mjcf).is_file(), "robot.mjcf", cfg.robot.mjcf, "must be an existing MJCF file")
+
+
+ACTIVATIONS = ("relu", "tanh", "elu")
+
+
+def _require(ok: bool, key: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value}: {allowed}")
+
+
+def _check_override(override: str, allow_groups: bool = True) -> None:
+    """Gives unknown groups, options and keys a one-line message before Hydra sees them."""
+    if "=" not in override:
+        raise ConfigError(f"{override!r}: overrides look like key=value, e.g. style=clearance_0.20 or train.seed=1")
+    key, value = override.split("=", 1)
+    key = key.lstrip("+~")
+    if key in GROUPS:
+        if not allow_groups:
+            raise ConfigError(f"{override}: a resumed run keeps its config groups; only key=value overrides apply")
+        options = group_options(key)
+        if value not in options:
+            raise ConfigError(f"{key}={value}: unknown option; {key} has: {', '.join(options)}")
+        return
+    schema: Any = Config
+    path = key.split(".")
+    for depth, part in enumerate(path):
+        fields = {f.name: f for f in dataclasses.fields(schema)} if dataclasses.is_dataclass(schema) else {}
+        if part not in fields:
+            where = ".".join(path[:depth]) or "the config"
+            known = ", ".join(fields) if fields else "no sub-keys"
+            raise ConfigError(f"{key}={value}: unknown key; {where} has: {known}")
+        schema = fields[part].type
+        schema = _resolve_type(schema)
+
+
+def _resolve_type(annotation: Any) -> Any:
+    # Annotations are strings under `from __future__ import annotations`.
+    if isinstance(annotation, str):
+        return globals().get(annotation, None)
+    return annotation
+
+
+def _first_line(error: BaseException) -> str:
+    text = str(error).strip() or type(error).__name__
+    return text.splitlines()[0]
+
+
+def _omegaconf_message(error: OmegaConfBaseException) -> str:
+    key = getattr(error, "full_key", None)
+    message = getattr(error, "msg", None) or _first_line(error)
+    message = message.splitlines()[0]
+    return f"{key}: {message}" if key else message
+
+
+def default_threads() -> int:
+    """CPU cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS
+        return os.cpu_count() or 1

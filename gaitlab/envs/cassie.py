@@ -1,0 +1,268 @@
+"""`gaitlab/CassieSine-v0`: Cassie learns to walk by following a sine-wave foot-height reference."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from gaitlab import reference, reward
+from gaitlab.config import Config, compose
+from gaitlab.envs.robot import CassieLayout, build_model, instability_count
+
+OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
+ACTION_SIZE = 10
+
+# Why an episode ended early; "" while it runs or when it was truncated.
+PELVIS_HEIGHT, TRACKING, UNSTABLE = "pelvis_height", "tracking", "unstable"
+
+
+class CassieSineEnv(gym.Env):
+    """The paper's environment (Sec. III): 43 observations, 10 PD targets per 0.03 s, reward eq. 1-10.
+
+    One `step` is one `mj_step(nstep=substeps)`: the PD law runs inside MuJoCo at every physics step.
+    Episodes are truncated after `task.episode_steps` control steps and terminated when the pelvis
+    leaves [0.6, 1.2] m, strays from the commanded path (eq. 9) or the physics diverges.
+
+    Args:
+        config: the composed config; None composes the defaults.
+        overrides: Hydra overrides, used when `config` is None.
+        model: a compiled model to share between envs (MuJoCo only reads it while stepping).
+        render_mode: "rgb_array" or None.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        config: Config | None = None,
+        overrides: list[str] | None = None,
+        model: mujoco.MjModel | None = None,
+        render_mode: str | None = None,
+    ):
+        self.config = config if config is not None else compose(overrides or [])
+        cfg = self.config
+        self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
+        self.data = mujoco.MjData(self.model)
+        self.layout = CassieLayout.of(self.model)
+        self.render_mode = render_mode
+        self.substeps = cfg.sim.substeps
+        self.control_period = cfg.sim.control_period
+        self.command = np.array([cfg.command.vx, cfg.command.vy])
+        self._command_speed = float(np.linalg.norm(self.command))
+        self._nominal_targets = np.tile(np.asarray(cfg.robot.nominal_targets, dtype=float), 2)
+        limit = cfg.robot.action_limit
+        self.action_space = gym.spaces.Box(-limit, limit, (ACTION_SIZE,), np.float32)
+        # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
+        bound = np.finfo(np.float32).max
+        self.observation_space = gym.spaces.Box(-bound, bound, (OBS_SIZE,), np.float32)
+        self._target = np.zeros(3)
+        self._renderer: mujoco.Renderer | None = None
+        self._begin_episode(0.0)
+
+    # --- named state (dm_control style accessors, all in world frame unless said) -------------
+
+    def pelvis_position(self) -> np.ndarray:
+        """[x, y, z] of the pelvis origin (m)."""
+        return self.data.xpos[self.layout.pelvis_body]
+
+    def pelvis_quaternion(self) -> np.ndarray:
+        """[w, x, y, z] pelvis orientation."""
+        return self.data.xquat[self.layout.pelvis_body]
+
+    def pelvis_velocity(self) -> np.ndarray:
+        """[vx, vy, vz] (m/s) in world frame, then [wx, wy, wz] (rad/s) in pelvis frame."""
+        return self.data.qvel[self.layout.root_qvel]
+
+    def foot_heights(self) -> np.ndarray:
+        """[left, right] mid-foot heights (m): foot origin z minus the robot's foot offset."""
+        return self.data.xpos[self.layout.foot_bodies, 2] - self.config.robot.foot_height_offset
+
+    def foot_vertical_velocities(self) -> np.ndarray:
+        """[left, right] vertical velocity of the foot origins (m/s)."""
+        velocity = np.zeros(6)
+        out = np.zeros(2)
+        for i, body in enumerate(self.layout.foot_bodies):
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+            out[i] = velocity[5]
+        return out
+
+    def foot_contacts(self) -> np.ndarray:
+        """[left, right]: whether each foot touches anything."""
+        touching = np.zeros(2, dtype=bool)
+        contacts = self.data.contact
+        for geoms in (contacts.geom1[: self.data.ncon], contacts.geom2[: self.data.ncon]):
+            for side, foot in enumerate(self.layout.foot_geoms):
+                touching[side] |= any(g in foot for g in geoms)
+        return touching
+
+    def shin_angles(self) -> np.ndarray:
+        """[left, right] shin spring deflection (rad)."""
+        return self.data.qpos[self.layout.shin_qpos]
+
+    @property
+    def time(self) -> float:
+        """Seconds since the episode began."""
+        return self._steps * self.control_period
+
+    @property
+    def phase(self) -> float:
+        """2 pi t / T + phi0 (rad)."""
+        return float(reference.phase(self.time, self.config.style.period, self._phase_offset))
+
+    # --- gymnasium API ------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        info = self.reset_into(obs, seed=seed)
+        return obs, info
+
+    def step(self, action):
+        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        reward_value, terminated, truncated, info = self.step_into(action, obs)
+        return obs, reward_value, terminated, truncated, info
+
+    def reset_into(self, obs: np.ndarray, seed: int | None = None) -> dict[str, Any]:
+        """`reset` that writes the observation into `obs` (no allocation for vector envs)."""
+        super().reset(seed=seed)
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.layout.home_qpos
+        self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets
+        mujoco.mj_forward(self.model, self.data)
+        # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
+        self._begin_episode(math.pi * int(self.np_random.integers(2)))
+        self._observe(obs)
+        return {"phase": self.phase}
+
+    def step_into(self, action: np.ndarray, obs: np.ndarray) -> tuple[float, bool, bool, dict[str, Any]]:
+        """`step` that writes the observation into `obs`; returns (reward, terminated, truncated, info)."""
+        limit = self.config.robot.action_limit
+        self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets + np.clip(action, -limit, limit)
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
+        self._steps += 1
+
+        cause = self._termination_cause()
+        terms = self._reward_terms(terminated=bool(cause))
+        self._observe(obs)
+        if cause == UNSTABLE:
+            np.nan_to_num(obs, copy=False, posinf=0.0, neginf=0.0)
+        terminated = bool(cause)
+        truncated = not terminated and self._steps >= self.config.task.episode_steps
+        self._accumulate(terms)
+        info = {
+            "phase": self.phase,
+            "h_ref": terms.pop("h_ref"),
+            "h_foot": terms.pop("h_foot"),
+            "command": self.command.copy(),
+            "target_pos": self._target.copy(),
+            **terms,
+            "termination": cause,
+        }
+        if terminated or truncated:
+            info["episode"] = self._episode_summary(terminated, truncated, cause)
+        return info["reward"], terminated, truncated, info
+
+    def render(self):
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, height=480, width=640)
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.lookat[:] = self.pelvis_position() - [0.0, 0.0, 0.4]
+        camera.distance, camera.azimuth, camera.elevation = 3.0, 120.0, -15.0
+        self._renderer.update_scene(self.data, camera)
+        return self._renderer.render()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # --- internals ----------------------------------------------------------------------------
+
+    def _begin_episode(self, phase_offset: float) -> None:
+        self._phase_offset = phase_offset
+        self._steps = 0
+        self._instabilities = instability_count(self.data)
+        self._sums = dict.fromkeys(("r_imitation_nominal", "r_imitation", "r_performance", "reward"), 0.0)
+        self._update_target()
+
+    def _update_target(self) -> None:
+        """[x_t, y_t, z_t] of eq. 9: the command integrated from the start, at nominal pelvis height."""
+        task = self.config.task
+        self._target[:2] = self.command * self.time
+        self._target[2] = task.nominal_pelvis_height
+        if task.truncate_target:
+            # The authors build the target in an integer array, truncating it to whole metres.
+            np.trunc(self._target, out=self._target)
+
+    def _termination_cause(self) -> str:
+        task = self.config.task
+        self._update_target()
+        if instability_count(self.data) != self._instabilities or not np.isfinite(self.data.qpos).all():
+            return UNSTABLE
+        position = self.pelvis_position()
+        if not task.min_pelvis_height <= position[2] <= task.max_pelvis_height:
+            return PELVIS_HEIGHT
+        if np.linalg.norm(position - self._target) > task.tracking_radius + self._command_speed:
+            return TRACKING
+        return ""
+
+    def _reward_terms(self, terminated: bool) -> dict[str, Any]:
+        cfg = self.config
+        h_ref = reference.foot_height_targets(self.phase, cfg.style)
+        h_foot = self.foot_heights()
+        nominal = float(reward.nominal_imitation(h_ref, h_foot))
+        imitation = float(reward.imitation(nominal, cfg.ablation))
+        velocity = self.pelvis_velocity()
+        performance = float(reward.performance(
+            reward.velocity_penalty(velocity[:3], self.command, cfg.task.penalize_vertical_velocity),
+            reward.orientation_penalty(self.pelvis_quaternion()),
+        ))
+        regularization = float(reward.regularization(self.shin_angles()))
+        termination = float(reward.termination(terminated))
+        total = float(reward.total(imitation, performance, regularization, termination, cfg.ablation))
+        return {
+            "h_ref": h_ref,
+            "h_foot": h_foot,
+            "r_imitation_nominal": nominal,
+            "r_imitation": imitation,
+            "r_performance": performance,
+            "r_regularization": regularization,
+            "r_termination": termination,
+            "reward": total,
+        }
+
+    def _observe(self, obs: np.ndarray) -> None:
+        qpos, qvel, layout = self.data.qpos, self.data.qvel, self.layout
+        obs[0] = self.pelvis_position()[2]
+        obs[1:5] = self.pelvis_quaternion()
+        obs[5:19] = qpos[layout.joint_qpos]
+        obs[19:25] = qvel[layout.root_qvel]
+        obs[25:39] = qvel[layout.joint_qvel]
+        phase = self.phase
+        obs[39] = math.sin(phase)
+        obs[40] = math.cos(phase)
+        obs[41:43] = self.command
+
+    def _accumulate(self, terms: dict[str, Any]) -> None:
+        for key in self._sums:
+            self._sums[key] += terms[key]
+
+    def _episode_summary(self, terminated: bool, truncated: bool, cause: str) -> dict[str, Any]:
+        steps = self._steps
+        return {
+            "r": self._sums["reward"],  # "r" and "l" feed SB3's rollout/ep_rew_mean and ep_len_mean
+            "l": steps,
+            "survival_steps": steps,
+            "imitation_nominal": self._sums["r_imitation_nominal"] / steps,
+            "imitation": self._sums["r_imitation"] / steps,
+            "performance": self._sums["r_performance"] / steps,
+            "return": self._sums["reward"],
+            "terminated": terminated,
+            "truncated": truncated,
+            "termination": cause,
+        }

@@ -1,0 +1,34 @@
+"""The paper's reference: a clipped sine wave per foot (eq. 11-12), as pure functions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitlab.config import StyleConfig
+
+# Right foot runs half a period behind the left (eq. 12).
+FOOT_PHASE_SHIFTS = np.array([0.0, np.pi])
+
+
+def phase(time: np.ndarray | float, period: float, phase_offset: float = 0.0) -> np.ndarray | float:
+    """Gait phase 2*pi*t/T + phi0 (rad) at `time` (s) since the episode began."""
+    return 2.0 * np.pi * np.asarray(time) / period + phase_offset
+
+
+def foot_height_targets(gait_phase: np.ndarray | float, style: StyleConfig) -> np.ndarray:
+    """Reference heights [left, right] (m) at a gait phase (rad): max(0, h sin(phase + shift) - dh).
+
+    Vectorised: any phase shape (...) gives (..., 2).
+    """
+    sine = np.sin(np.asarray(gait_phase)[..., None] + FOOT_PHASE_SHIFTS)
+    return np.maximum(0.0, style.amplitude * sine - style.offset)
+
+
+def reference_heights(time: np.ndarray | float, style: StyleConfig, phase_offset: float = 0.0) -> np.ndarray:
+    """Reference heights [left, right] (m) at `time` (s), eq. 11-12."""
+    return foot_height_targets(phase(time, style.period, phase_offset), style)
+
+
+def double_support_fraction(style: StyleConfig) -> float:
+    """Share of a period with both references at zero: 4*asin(dh/h) / (2*pi)."""
+    return 4.0 * np.arcsin(style.double_support_ratio) / (2.0 * np.pi)

@@ -1,0 +1,204 @@
+"""Run folders: their layout, and writes that a kill at any moment leaves readable.
+
+Whole files (config, status, models) are written to a temporary file and renamed into place;
+logs are CSV files that only ever grow by whole lines, and readers ignore a torn last line.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+from typing import Any, Iterable
+
+import pandas as pd
+
+from gaitlab.errors import RunFolderError
+
+RUNNING, COMPLETED, FAILED, INTERRUPTED = "running", "completed", "failed", "interrupted"
+TRANSIENT_STATUS = ("signal", "error")  # describe one state only
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
+@dataclass(frozen=True)
+class RunPaths:
+    """The files of one run folder."""
+
+    root: Path
+
+    @property
+    def config(self) -> Path:
+        return self.root / "config.yaml"
+
+    @property
+    def status(self) -> Path:
+        return self.root / "status.json"
+
+    @property
+    def episodes(self) -> Path:
+        return self.root / "episodes.csv"
+
+    @property
+    def progress(self) -> Path:
+        return self.root / "progress.csv"
+
+    @property
+    def checkpoints(self) -> Path:
+        return self.root / "checkpoints"
+
+    @property
+    def model(self) -> Path:
+        return self.root / "model.zip"
+
+    @property
+    def error_log(self) -> Path:
+        return self.root / "error.log"
+
+    @property
+    def eval(self) -> Path:
+        return self.root / "eval"
+
+    def exists(self) -> bool:
+        return self.config.is_file()
+
+
+def new_run_name(group_choices: Iterable[str]) -> str:
+    """<choice>-<choice>-...-<timestamp>, e.g. clearance_0.20-forward-none-20261214-190102."""
+    return "-".join([*group_choices, datetime.now().strftime("%Y%m%d-%H%M%S")])
+
+
+def create_run_folder(root: Path, name: str) -> RunPaths:
+    """A new, empty run folder; never reuses an existing one."""
+    path = Path(root) / name
+    if path.exists():
+        raise RunFolderError(f"{path} already exists; pick another run.name or continue it with resume={path}")
+    path.mkdir(parents=True)
+    return RunPaths(path)
+
+
+def open_run(path: Path | str) -> RunPaths:
+    """An existing run folder, or a one-line error saying what is wrong with it."""
+    run = RunPaths(Path(path))
+    if not run.root.is_dir():
+        raise RunFolderError(f"{run.root}: no such run folder")
+    if not run.config.is_file():
+        raise RunFolderError(f"{run.root}: not a gaitlab run (no config.yaml)")
+    return run
+
+
+# --- whole files --------------------------------------------------------------------------------
+
+
+def write_atomic(path: Path, content: str | bytes) -> None:
+    """Writes a whole file so that readers see the old or the new content, never a mix."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    mode = "wb" if isinstance(content, bytes) else "w"
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600 files; give the usual permissions
+        with os.fdopen(fd, mode) as f:
+            f.write(content)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_status(run: RunPaths, state: str, **fields: Any) -> None:
+    """status.json: the state (running/completed/failed/interrupted) and progress figures."""
+    kept = {k: v for k, v in read_status(run).items() if k not in TRANSIENT_STATUS}
+    status = {**kept, **fields, "state": state, "updated": time.time(), "pid": os.getpid()}
+    write_atomic(run.status, json.dumps(status, indent=2) + "\n")
+
+
+def read_status(run: RunPaths) -> dict[str, Any]:
+    """The run's status.json; {} when absent or unreadable."""
+    try:
+        status = json.loads(run.status.read_text())
+    except (OSError, ValueError):
+        return {}
+    return status if isinstance(status, dict) else {}
+
+
+# --- logs ---------------------------------------------------------------------------------------
+
+
+class CsvLog:
+    """An append-only CSV with a fixed header. Each row is written and flushed as one line."""
+
+    def __init__(self, path: Path, columns: list[str]):
+        self.path = Path(path)
+        self.columns = list(columns)
+        if self.path.exists() and self.path.stat().st_size > 0:
+            header = self.path.open().readline().rstrip("\n").split(",")
+            if header != self.columns:
+                raise RunFolderError(f"{self.path}: its columns differ from this gaitlab version's")
+            self._drop_torn_line()
+        else:
+            write_atomic(self.path, ",".join(self.columns) + "\n")
+        self._file = self.path.open("a")
+
+    def append(self, row: dict[str, Any]) -> None:
+        self._file.write(",".join(_csv_field(row.get(column)) for column in self.columns) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+    def _drop_torn_line(self) -> None:
+        data = self.path.read_bytes()
+        if not data.endswith(b"\n"):
+            write_atomic(self.path, data[: data.rfind(b"\n") + 1])
+
+
+def _csv_field(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return str(int(value))
+    if isinstance(value, float):
+        return repr(value)
+    text = str(value)
+    return f'"{text}"' if "," in text or '"' in text else text
+
+
+def read_csv(path: Path) -> pd.DataFrame:
+    """A log written by CsvLog; a torn last line (a kill mid-write) is ignored."""
+    try:
+        data = Path(path).read_text()
+    except OSError as error:
+        raise RunFolderError(f"{path}: cannot read it ({error.strerror})") from None
+    if not data.endswith("\n"):
+        data = data[: data.rfind("\n") + 1]
+    if not data.strip():
+        return pd.DataFrame()
+    try:
+        return pd.read_csv(io.StringIO(data))
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
+        raise RunFolderError(f"{path}: not a readable CSV log ({str(error).splitlines()[0]})") from None
+
+
+def truncate_csv(path: Path, column: str, limit: float) -> None:
+    """Drops the rows whose `column` exceeds `limit` (rows logged after the checkpoint a run resumes from)."""
+    path = Path(path)
+    if not path.exists():
+        return
+    frame = read_csv(path)
+    if column in frame and (frame[column] > limit).any():
+        kept = frame[frame[column] <= limit]
+        write_atomic(path, kept.to_csv(index=False))
+
+
+def command_line() -> str:
+    """How this process was started, for the run folder."""
+    return " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])

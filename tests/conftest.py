@@ -1,0 +1,46 @@
+"""Shared fixtures. Tests load Cassie from ../shared/menagerie when MENAGERIE_ROOT is unset."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+SHARED_MENAGERIE = Path(__file__).resolve().parents[1].parent / "shared" / "menagerie"
+if "MENAGERIE_ROOT" not in os.environ and SHARED_MENAGERIE.is_dir():
+    os.environ["MENAGERIE_ROOT"] = str(SHARED_MENAGERIE)
+
+from gaitlab.config import compose  # noqa: E402
+
+# Small and quick, same algorithm: used wherever a test trains.
+TINY = ["ppo=tiny", "train.n_envs=4", "train.eval_episodes=0", "train.torch_threads=1"]
+
+
+@pytest.fixture(scope="session")
+def cfg():
+    """The default (paper) config."""
+    return compose([])
+
+
+@pytest.fixture(scope="session")
+def model(cfg):
+    from gaitlab.envs.robot import build_model
+
+    return build_model(cfg.robot, cfg.sim)
+
+
+@pytest.fixture
+def env(cfg, model):
+    from gaitlab.envs.cassie import CassieSineEnv
+
+    environment = CassieSineEnv(cfg, model=model)
+    environment.reset(seed=0)
+    yield environment
+    environment.close()
+
+
+@pytest.fixture
+def tiny_overrides(tmp_path):
+    """Overrides for a few-thousand-sample training run inside tmp_path."""
+    return [*TINY, f"run.root={tmp_path / 'runs'}"]
