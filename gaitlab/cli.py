@@ -79,6 +79,15 @@ def train(overrides: Overrides = None) -> None:
     print(run.root)
 
 
+# --- eval / plot / render (evaluation and figures) ----------------------------------------------
+
+
+# --- sweep (studies) ------------------------------------------------------------------------------
+
+
+# --- bench (throughput) ---------------------------------------------------------------------------
+
+
 def main() -> None:
     app()
 

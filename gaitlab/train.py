@@ -176,6 +176,10 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     save_model(model, run.model)
     _save_checkpoint(run, model, clock)
     write_status(run, COMPLETED, timesteps=model.num_timesteps, wall_s=clock.now())
+    if cfg.train.eval_episodes:
+        from gaitlab.evaluate import evaluate
+
+        evaluate(run.root, episodes=cfg.train.eval_episodes)
     return run
 
 
