@@ -88,6 +88,30 @@ def train(overrides: Overrides = None) -> None:
 # --- bench (throughput) ---------------------------------------------------------------------------
 
 
+@app.command()
+def bench(
+    overrides: Overrides = None,
+    seconds: Annotated[float, typer.Option(help="Seconds per stage and round.")] = 3.0,
+    rounds: Annotated[int, typer.Option(help="Interleaved rounds; each figure is the median.")] = 3,
+    out: Annotated[Optional[Path], typer.Option(help="Also write the JSON line to this file.")] = None,
+) -> None:
+    """Measure samples/s of the physics ceiling, the vec envs, the PPO update and training.
+
+    Overrides select what is measured, e.g. sim=fast train.n_envs=8 train.threads=1. Run it on an
+    idle machine: other work on the cores changes every figure.
+    """
+    with _reported_errors():
+        from gaitlab.bench import run_bench
+        from gaitlab.config import compose
+        from gaitlab.runs import write_atomic
+
+        result = run_bench(compose(overrides or []), seconds=seconds, rounds=rounds)
+    print(result.table())
+    print(result.json())
+    if out is not None:
+        write_atomic(out, result.json() + "\n")
+
+
 def main() -> None:
     app()
 

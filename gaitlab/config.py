@@ -221,9 +221,11 @@ def save(cfg: Config, path: Path) -> None:
 
 def load(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """Reads a resolved config.yaml written by `save`."""
+    import yaml
+
     try:
         data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
-    except (OSError, OmegaConfBaseException, ValueError) as error:
+    except (OSError, OmegaConfBaseException, ValueError, yaml.YAMLError) as error:
         raise ConfigError(f"{path}: not a readable gaitlab config ({_first_line(error)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")

@@ -148,7 +148,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         _EpisodeLogger(episodes, clock, progress),
         _Checkpointer(run, cfg.train.checkpoint_every, clock),
         _StopOnSignal(stop),
-        _TorchThreads(update=_update_threads(cfg)),
+        TrainingThreads(cfg),
     ])
     remaining = cfg.train.total_timesteps - model.num_timesteps
     try:
@@ -199,10 +199,6 @@ def _save_checkpoint(run: RunPaths, model: PPO, clock: "_Clock") -> None:
         old.unlink(missing_ok=True)
     write_status(run, RUNNING, timesteps=timesteps, wall_s=clock.now(), checkpoint_wall_s=clock.now(),
                  checkpoint_timesteps=timesteps)
-
-
-def _update_threads(cfg: Config) -> int:
-    return cfg.train.torch_threads or config_module.default_threads()
 
 
 def _non_default_sim(cfg: Config) -> list[str]:
@@ -266,13 +262,13 @@ class _StopOnSignal(BaseCallback):
         return self.flag.signal_name is None
 
 
-class _TorchThreads(BaseCallback):
+class TrainingThreads(BaseCallback):
     """One torch thread while collecting (a batch of 16 observations is too small to split, and the
-    physics threads need the cores), all of them for the update (measured: docs/performance.md)."""
+    physics threads need the cores), train.torch_threads for the update (measured: docs/performance.md)."""
 
-    def __init__(self, update: int):
+    def __init__(self, cfg: Config):
         super().__init__()
-        self.update = update
+        self.update = cfg.train.torch_threads or config_module.default_threads()
 
     def _on_step(self) -> bool:
         return True

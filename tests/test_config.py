@@ -1,0 +1,82 @@
+"""Composition, overrides and validation: every bad input is one line naming the key and what is allowed."""
+
+import pytest
+
+from gaitlab.config import GROUPS, compose, group_options, load, save
+from gaitlab.errors import ConfigError
+
+
+def test_defaults_are_the_papers(cfg):
+    assert (cfg.style.clearance, cfg.style.double_support_ratio, cfg.style.period) == (0.12, 0.2, 0.84)
+    assert (cfg.command.vx, cfg.command.vy) == (0.6, 0.0)
+    assert (cfg.ablation.imitation_weight, cfg.ablation.performance_weight) == (0.5, 0.5)
+    assert cfg.ablation.normalize_imitation
+    assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.train.n_envs) == (256, 128, 16)
+    assert list(cfg.ppo.policy_kwargs.net_arch.pi) == [512, 512] == list(cfg.ppo.policy_kwargs.net_arch.vf)
+    assert cfg.train.total_timesteps == 40_000_000
+    assert (cfg.sim.timestep, cfg.sim.substeps) == (0.0005, 60)
+
+
+def test_every_group_option_composes():
+    for group in GROUPS:
+        for option in group_options(group):
+            cfg = compose([f"{group}={option}"])
+            assert getattr(cfg, group).name == option
+
+
+@pytest.mark.parametrize("group, option, expected", [
+    ("style", "clearance_0.20", {"clearance": 0.20, "double_support_ratio": 0.2, "period": 0.84}),
+    ("style", "double_support_0.3", {"clearance": 0.12, "double_support_ratio": 0.3, "period": 0.84}),
+    ("style", "period_0.72", {"clearance": 0.12, "double_support_ratio": 0.2, "period": 0.72}),
+    ("command", "lateral", {"vx": 0.0, "vy": 0.3}),
+    ("command", "diagonal_back", {"vx": -0.4, "vy": -0.2}),
+    ("ablation", "no_imitation", {"imitation_weight": 0.0, "performance_weight": 1.0}),
+    ("ablation", "unnormalized", {"normalize_imitation": False}),
+])
+def test_group_options_hold_the_papers_values(group, option, expected):
+    section = getattr(compose([f"{group}={option}"]), group)
+    for key, value in expected.items():
+        assert getattr(section, key) == value
+
+
+def test_fields_are_overridable_and_typed():
+    cfg = compose(["style.clearance=0.16", "command.vx=0.3", "train.seed=4", "task.truncate_target=true"])
+    assert cfg.style.clearance == 0.16 and cfg.command.vx == 0.3 and cfg.train.seed == 4
+    assert cfg.task.truncate_target is True
+
+
+@pytest.mark.parametrize("override, fragment", [
+    ("style=fancy", "style=fancy: unknown option; style has: clearance_0.12"),
+    ("styel=paper", "styel=paper: unknown key; the config has: style, command"),
+    ("style.clerance=0.1", "style.clerance=0.1: unknown key; style has: name, clearance"),
+    ("style.clearance=-0.1", "style.clearance=-0.1: must be > 0"),
+    ("style.double_support_ratio=1.0", "style.double_support_ratio=1.0: must be in [0, 1)"),
+    ("style.period=0", "style.period=0.0: must be > 0"),
+    ("style.period=0.05", "at least two control steps"),
+    ("command.vx=nan", "command.vx=nan: must be a finite number"),
+    ("command.vx=fast", "command.vx"),
+    ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
+    ("train.n_envs=-2", "train.n_envs=-2"),
+    ("robot.mjcf=/no/such/cassie.xml", "robot.mjcf=/no/such/cassie.xml: must be an existing MJCF file"),
+    ("sim.timestep=0.0007", "sim.control_period=0.03: must be a whole number"),
+    ("nonsense", "overrides look like key=value"),
+])
+def test_bad_input_is_one_line_naming_the_key(override, fragment):
+    with pytest.raises(ConfigError) as error:
+        compose([override])
+    message = str(error.value)
+    assert fragment in message
+    assert "\n" not in message
+
+
+def test_saved_config_loads_back_identically(cfg, tmp_path):
+    save(cfg, tmp_path / "config.yaml")
+    assert load(tmp_path / "config.yaml") == cfg
+    assert load(tmp_path / "config.yaml", ["train.total_timesteps=5"]).train.total_timesteps == 5
+
+
+def test_loading_a_corrupt_config_is_one_line(tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text("style: [unclosed\n")
+    with pytest.raises(ConfigError, match="config.yaml: not a readable gaitlab config"):
+        load(path)

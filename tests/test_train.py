@@ -1,0 +1,143 @@
+"""`gaitlab train` end to end with a tiny PPO preset: the run folder, its logs, failure and resumption."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from gaitlab import runs
+from gaitlab.config import compose, load
+from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.train import RunFailed, checkpoints, resume, train
+
+EPISODE_COLUMNS = {"timesteps", "survival_steps", "imitation_nominal", "imitation", "performance", "return",
+                   "terminated", "truncated"}
+
+
+def _complete(run: runs.RunPaths, timesteps: int) -> None:
+    for path in (run.config, run.episodes, run.progress, run.model, run.status, run.root / "command.txt"):
+        assert path.is_file() and path.stat().st_size > 0, path
+    assert checkpoints(run)
+    status = runs.read_status(run)
+    assert status["state"] == runs.COMPLETED and status["timesteps"] >= timesteps
+    episodes = runs.read_csv(run.episodes)
+    assert EPISODE_COLUMNS <= set(episodes.columns) and len(episodes) > 0
+    assert (episodes.terminated | episodes.truncated).all()
+    assert episodes.timesteps.is_monotonic_increasing
+    progress = runs.read_csv(run.progress)
+    assert progress["time/total_timesteps"].iloc[-1] == status["timesteps"]
+
+
+def test_tiny_training_leaves_a_complete_run_folder(tiny_overrides):
+    cfg = compose([*tiny_overrides, "style=clearance_0.20", "train.total_timesteps=2048"])
+    run = train(cfg)
+    _complete(run, 2048)
+    assert run.root.name.startswith("clearance_0.20-forward-none-")
+    assert load(run.config) == cfg
+    from stable_baselines3 import PPO
+
+    assert PPO.load(run.model).num_timesteps == runs.read_status(run)["timesteps"]
+
+
+def test_resume_continues_without_duplicated_or_lost_rows(tiny_overrides):
+    cfg = compose([*tiny_overrides, "train.total_timesteps=1024", "train.checkpoint_every=256", "run.name=r"])
+    run = train(cfg)
+    first = runs.read_csv(run.episodes)
+    # Rows written after the last checkpoint (as if killed before the next) must not survive a resume.
+    stray = first.iloc[[-1]].assign(timesteps=10**9)
+    with run.episodes.open("a") as f:
+        f.write(stray.to_csv(header=False, index=False))
+        f.write("123,4.5,6")  # a torn last line
+    resume(run.root, ["train.total_timesteps=2048"])
+    _complete(run, 2048)
+    episodes = runs.read_csv(run.episodes)
+    assert episodes.timesteps.max() <= runs.read_status(run)["timesteps"]
+    pd.testing.assert_frame_equal(episodes.iloc[: len(first)], first)
+    assert len(episodes) > len(first)
+    progress = runs.read_csv(run.progress)["time/total_timesteps"]
+    assert progress.is_unique and progress.is_monotonic_increasing
+
+
+def test_resume_of_a_finished_run_says_how_to_extend_it(tiny_overrides):
+    run = train(compose([*tiny_overrides, "train.total_timesteps=256", "run.name=done"]))
+    with pytest.raises(Exception, match="raise train.total_timesteps"):
+        resume(run.root)
+
+
+def test_a_crash_marks_the_run_failed_with_its_traceback(tiny_overrides, monkeypatch):
+    calls = {"n": 0}
+    original = CassieSineEnv.step_into
+
+    def failing(self, action, obs):
+        calls["n"] += 1
+        if calls["n"] == 300:
+            raise RuntimeError("simulated crash")
+        return original(self, action, obs)
+
+    monkeypatch.setattr(CassieSineEnv, "step_into", failing)
+    with pytest.raises(RunFailed, match="simulated crash.*error.log"):
+        train(compose([*tiny_overrides, "train.total_timesteps=2048", "run.name=crash"]))
+    run = runs.RunPaths(Path(tiny_overrides[-1].split("=", 1)[1]) / "crash")
+    assert runs.read_status(run)["state"] == runs.FAILED
+    assert "RuntimeError: simulated crash" in run.error_log.read_text()
+    assert runs.read_csv(run.episodes) is not None
+
+
+def _gaitlab(*args, cwd):
+    return subprocess.Popen([sys.executable, "-m", "gaitlab.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_real_signal_checkpoints_and_resume_finishes(tmp_path, signum):
+    from tests.conftest import TINY
+
+    args = [*TINY, "train.total_timesteps=200000", "run.name=sig", f"run.root={tmp_path}"]
+    process = _gaitlab("train", *args, cwd=tmp_path)
+    run = runs.RunPaths(tmp_path / "sig")
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (run.episodes.exists() and len(run.episodes.read_text()) > 2000):
+        time.sleep(0.2)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 130
+    assert "interrupted at" in stderr and "resume=" in stderr and "Traceback" not in stderr
+    status = runs.read_status(run)
+    assert status["state"] == runs.INTERRUPTED and status["signal"] == signal.Signals(signum).name
+    interrupted_at = status["timesteps"]
+    assert checkpoints(run)[-1][0] == interrupted_at
+    assert runs.read_csv(run.episodes).timesteps.max() <= interrupted_at
+    resume(run.root, [f"train.total_timesteps={interrupted_at + 512}"])
+    assert runs.read_status(run)["state"] == runs.COMPLETED
+
+
+def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
+    from tests.conftest import TINY
+
+    process = _gaitlab("train", *TINY, "style=clearance_0.20", "train.total_timesteps=512", f"run.root={tmp_path}",
+                       cwd=tmp_path)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    folder = Path(stdout.strip().splitlines()[-1])
+    assert folder.parent == tmp_path and json.loads((folder / "status.json").read_text())["state"] == "completed"
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["style=fancy"], "style=fancy: unknown option; style has:"),
+    (["style.double_support_ratio=1.2"], "style.double_support_ratio=1.2: must be in [0, 1)"),
+    (["style.period=-1"], "style.period=-1.0: must be > 0"),
+    (["resume=nowhere"], "nowhere: no such run folder"),
+])
+def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, args, fragment):
+    process = _gaitlab("train", *args, f"run.root={tmp_path / 'runs'}", cwd=tmp_path)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 2
+    assert stderr.count("\n") == 1 and fragment in stderr and "Traceback" not in stderr
+    assert not (tmp_path / "runs").exists()
