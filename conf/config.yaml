@@ -23,7 +23,8 @@ train:
   seed: 0
   n_envs: 16
   threads: null                # physics threads; null = all cores
-  torch_threads: null          # PPO update threads; null = all cores (collection always uses 1; docs/performance.md)
+  torch_threads: 1             # PPO update threads; null = all cores. 2 is ~25% faster on an idle
+                               # machine and many times slower on a busy one (docs/performance.md)
   checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096)
   eval_episodes: 10            # deterministic evaluation at the end of training; 0 = none
   device: cpu

@@ -34,6 +34,7 @@ class BenchResult:
     subproc_vec_env: float
     ppo_update_s: float
     training: float
+    ratios: dict  # per stage: median over rounds of its ratio to its limit in that round
 
     @property
     def training_limit(self) -> float:
@@ -42,13 +43,14 @@ class BenchResult:
 
     def rows(self) -> list[tuple[str, float, float, str]]:
         """(stage, value, ratio to its limit, unit)."""
+        r = self.ratios
         return [
             ("(1) ceiling: bare mj_step, all threads", self.ceiling, 1.0, "samples/s"),
-            ("(2) gaitlab ThreadedVecEnv, random actions", self.vec_env, self.vec_env / self.ceiling, "samples/s"),
-            ("(3a) SB3 DummyVecEnv", self.dummy_vec_env, self.dummy_vec_env / self.ceiling, "samples/s"),
-            ("(3b) SB3 SubprocVecEnv", self.subproc_vec_env, self.subproc_vec_env / self.ceiling, "samples/s"),
+            ("(2) gaitlab ThreadedVecEnv, random actions", self.vec_env, r["vec_env"], "samples/s"),
+            ("(3a) SB3 DummyVecEnv", self.dummy_vec_env, r["dummy_vec_env"], "samples/s"),
+            ("(3b) SB3 SubprocVecEnv", self.subproc_vec_env, r["subproc_vec_env"], "samples/s"),
             ("(4) PPO update, one full rollout", self.ppo_update_s, float("nan"), "s"),
-            ("(5) PPO training end to end", self.training, self.training / self.training_limit, "samples/s"),
+            ("(5) PPO training end to end", self.training, r["training"], "samples/s"),
         ]
 
     def table(self) -> str:
@@ -66,100 +68,134 @@ class BenchResult:
         return json.dumps({**self.machine, "ceiling": self.ceiling, "vec_env": self.vec_env,
                            "dummy_vec_env": self.dummy_vec_env, "subproc_vec_env": self.subproc_vec_env,
                            "ppo_update_s": self.ppo_update_s, "training": self.training,
-                           "training_limit": self.training_limit})
+                           "training_limit": self.training_limit, "ratios": self.ratios})
 
 
-def run_bench(cfg: Config, seconds: float = 3.0, rounds: int = 3) -> BenchResult:
-    """Measures the five stages of issue #3 for `cfg` (n_envs, threads, sim and ppo presets)."""
+def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5) -> BenchResult:
+    """Measures the five stages of issue #3 for `cfg` (n_envs, threads, sim and ppo presets).
+
+    Stages (1)-(3) all do the same physics: the envs replay one seeded sequence of random actions
+    from a seeded reset, and the ceiling replays the MjData states those envs passed through.
+    """
     n_envs, threads = cfg.train.n_envs, cfg.train.threads or default_threads()
     model = build_model(cfg.robot, cfg.sim)
+    workload = _Workload.record(cfg, model, n_envs, seconds)
     stages: dict[str, Callable[[], float]] = {
-        "ceiling": _ceiling(cfg, model, n_envs, threads, seconds),
-        "vec_env": _vec_env_rate(ThreadedVecEnv(
-            [CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads), seconds),
-        "dummy_vec_env": _sb3_rate(cfg, "dummy", n_envs, seconds),
-        "subproc_vec_env": _sb3_rate(cfg, "subproc", n_envs, seconds),
+        "ceiling": _ceiling(cfg, model, workload, threads),
+        "vec_env": _vec_env_rate(ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads),
+                                 workload),
+        "dummy_vec_env": _sb3_rate(cfg, "dummy", workload),
+        "subproc_vec_env": _sb3_rate(cfg, "subproc", workload),
     }
-    ppo_update, training = _ppo_stages(cfg, model, n_envs, threads, seconds)
-    stages["ppo_update_s"], stages["training"] = ppo_update, training
+    stages["ppo_update_s"], stages["training"] = _ppo_stages(cfg, model, n_envs, threads, seconds)
     measured: dict[str, list[float]] = {name: [] for name in stages}
     for _ in range(rounds):
         for name, measure in stages.items():
             measured[name].append(measure())
+    # This machine's speed drifts by tens of percent within a minute, so each ratio is the median of
+    # ratios measured within one round, a few seconds apart, not a ratio of medians.
+    ratios = {name: statistics.median(np.divide(measured[name], measured["ceiling"]))
+              for name in ("vec_env", "dummy_vec_env", "subproc_vec_env")}
+    rollout = cfg.ppo.n_steps * n_envs
+    limits = [rollout / (rollout / c + u) for c, u in zip(measured["ceiling"], measured["ppo_update_s"])]
+    ratios["training"] = statistics.median(np.divide(measured["training"], limits))
     machine = {"cores": default_threads(), "n_envs": n_envs, "threads": threads, "sim": cfg.sim.name,
                "substeps": cfg.sim.substeps, "rounds": rounds, "seconds": seconds,
-               "rollout_samples": cfg.ppo.n_steps * n_envs, "torch": torch.__version__, "mujoco": mujoco.__version__}
-    return BenchResult(machine=machine, **{name: statistics.median(values) for name, values in measured.items()})
+               "control_steps": len(workload.actions), "rollout_samples": rollout,
+               "torch": torch.__version__, "mujoco": mujoco.__version__}
+    return BenchResult(machine=machine, ratios=ratios,
+                       **{name: statistics.median(values) for name, values in measured.items()})
 
 
-def _timed(step: Callable[[], int], seconds: float) -> float:
-    """Calls `step` (which returns how many samples it made) for about `seconds`; samples per second."""
-    samples, start = 0, time.perf_counter()
-    while (elapsed := time.perf_counter() - start) < seconds:
-        samples += step()
-    return samples / elapsed
+SEED = 0
 
 
-def _ceiling(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int, seconds: float) -> Callable[[], float]:
-    """Bare MjData copies, one mj_step(nstep=substeps) each per control step, split over the threads.
+@dataclass
+class _Workload:
+    """A seeded action sequence (steps, n_envs, 10) and the MjData states the envs start each step from."""
 
-    They get random PD targets around the standing pose and restart from it after a fall, as the
-    env's do, so that contacts (and thus the cost of a step) are alike.
-    """
+    actions: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    warmstart: np.ndarray
+
+    @classmethod
+    def record(cls, cfg: Config, model: mujoco.MjModel, n_envs: int, seconds: float) -> "_Workload":
+        """Steps the envs one by one for about `seconds`, keeping their states."""
+        envs = [CassieSineEnv(cfg, model=model) for _ in range(n_envs)]
+        rng = np.random.default_rng(SEED)
+        for i, env in enumerate(envs):
+            env.reset(seed=SEED + i)
+        actions, qpos, qvel, warmstart = [], [], [], []
+        start = time.perf_counter()
+        while time.perf_counter() - start < seconds or not actions:
+            action = rng.uniform(-1, 1, (n_envs, *envs[0].action_space.shape)).astype(np.float32)
+            qpos.append([env.data.qpos.copy() for env in envs])
+            qvel.append([env.data.qvel.copy() for env in envs])
+            warmstart.append([env.data.qacc_warmstart.copy() for env in envs])
+            actions.append(action)
+            for env, a in zip(envs, action):
+                _, _, terminated, truncated, _ = env.step(a)
+                if terminated or truncated:
+                    env.reset()
+        return cls(np.array(actions), np.array(qpos), np.array(qvel), np.array(warmstart))
+
+
+def _timed(step: Callable[[int], None], steps: int, n_envs: int) -> float:
+    """Samples per second of `steps` calls to `step(k)`."""
+    start = time.perf_counter()
+    for k in range(steps):
+        step(k)
+    return steps * n_envs / (time.perf_counter() - start)
+
+
+def _ceiling(cfg: Config, model: mujoco.MjModel, workload: _Workload, threads: int) -> Callable[[], float]:
+    """Bare MjData copies, one mj_step(nstep=substeps) each per control step, split over the threads,
+    each step starting from the state an env was in with that env's PD targets."""
     layout = CassieLayout.of(model)
     nominal = np.tile(cfg.robot.nominal_targets, 2)
-    height = layout.root_qpos.start + 2
+    limit = cfg.robot.action_limit
+    steps, n_envs = workload.actions.shape[:2]
     datas = [mujoco.MjData(model) for _ in range(n_envs)]
     bounds = np.linspace(0, n_envs, threads + 1).round().astype(int)
-    parts = [datas[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
-    targets = [nominal + np.random.default_rng(i).uniform(-1, 1, (256, len(part), nominal.size))
-               for i, part in enumerate(parts)]
-    counter = [0]
+    parts = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
     pool = ThreadPoolExecutor(threads)
 
-    def restart(data: mujoco.MjData) -> None:
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = layout.home_qpos
-
-    for data in datas:
-        restart(data)
-
-    def step_part(part: list, part_targets: np.ndarray) -> None:
-        for data, target in zip(part, part_targets):
-            data.ctrl[layout.motor_actuators] = target
+    def step_part(k: int, part: range) -> None:
+        for i in part:
+            data = datas[i]
+            data.qpos[:] = workload.qpos[k, i]
+            data.qvel[:] = workload.qvel[k, i]
+            data.qacc_warmstart[:] = workload.warmstart[k, i]
+            data.ctrl[layout.motor_actuators] = nominal + np.clip(workload.actions[k, i], -limit, limit)
             mujoco.mj_step(model, data, nstep=cfg.sim.substeps)
-            if data.qpos[height] < cfg.task.min_pelvis_height:
-                restart(data)
 
-    def step() -> int:
-        row = counter[0] % 256
-        counter[0] += 1
-        for future in [pool.submit(step_part, part, t[row]) for part, t in zip(parts, targets)]:
+    def step(k: int) -> None:
+        for future in [pool.submit(step_part, k, part) for part in parts]:
             future.result()
-        return n_envs
 
-    return lambda: _timed(step, seconds)
-
-
-def _vec_env_rate(venv, seconds: float) -> Callable[[], float]:
-    rng = np.random.default_rng(0)
-    venv.seed(0)
-    venv.reset()
-    shape = (venv.num_envs, *venv.action_space.shape)
-
-    def step() -> int:
-        venv.step(rng.uniform(-1, 1, shape).astype(np.float32))
-        return venv.num_envs
-
-    return lambda: _timed(step, seconds)
+    return lambda: _timed(step, steps, n_envs)
 
 
-def _sb3_rate(cfg: Config, kind: str, n_envs: int, seconds: float) -> Callable[[], float]:
+def _vec_env_rate(venv, workload: _Workload) -> Callable[[], float]:
+    """A VecEnv replaying the workload's actions from the same seeded reset."""
+    steps = len(workload.actions)
+
+    def measure() -> float:
+        venv.seed(SEED)
+        venv.reset()
+        return _timed(lambda k: venv.step(workload.actions[k]), steps, venv.num_envs)
+
+    return measure
+
+
+def _sb3_rate(cfg: Config, kind: str, workload: _Workload) -> Callable[[], float]:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     factory = _EnvFactory(cfg)
+    n_envs = workload.actions.shape[1]
     venv = DummyVecEnv([factory] * n_envs) if kind == "dummy" else SubprocVecEnv([factory] * n_envs)
-    return _vec_env_rate(venv, seconds)
+    return _vec_env_rate(venv, workload)
 
 
 class _EnvFactory:

@@ -82,7 +82,139 @@ def train(overrides: Overrides = None) -> None:
 # --- eval / plot / render (evaluation and figures) ----------------------------------------------
 
 
+RunFolder = Annotated[Path, typer.Argument(help="A run folder (holding config.yaml).", show_default=False)]
+RunOverrides = Annotated[
+    Optional[list[str]],
+    typer.Argument(help="Changes to the run's config: KEY=VALUE or GROUP=OPTION, e.g. command=lateral "
+                        "task.episode_steps=300.", show_default=False),
+]
+
+
+@app.command("eval")
+def evaluate_run(
+    run: RunFolder,
+    overrides: RunOverrides = None,
+    episodes: Annotated[int, typer.Option(min=1, help="Deterministic episodes; episode i resets with seed i.")] = 10,
+    out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval.", show_default=False)] = None,
+) -> None:
+    """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
+
+    Writes steps.parquet (one row per control step: phase, reference and foot heights, foot
+    velocities and contacts, pelvis position and velocity, command) and metrics.json (style
+    metrics per episode and their means) to RUN/eval/, prints the means on stderr and the folder.
+    """
+    with _reported_errors():
+        from gaitlab.evaluate import evaluate
+        from gaitlab.runs import RunPaths
+
+        result = evaluate(run, episodes, overrides or [], out)
+    print(_metrics_table(result["mean"]), file=sys.stderr)
+    print(out if out is not None else RunPaths(run).eval)
+
+
+def _metrics_table(mean: dict) -> str:
+    """`name  value  (target value)` lines of the measured metrics; nan where no episode defines one."""
+    lines = []
+    for key, value in mean.items():
+        if not key.endswith("_target"):
+            target = f"  (target {mean[key + '_target']:.4g})" if key + "_target" in mean else ""
+            lines.append(f"{key:<24} {value:.4g}{target}")
+    return "\n".join(lines)
+
+
+@app.command()
+def plot(
+    path: Annotated[Path, typer.Argument(help="A run folder, a study folder (gaitlab sweep) or a folder holding "
+                                              "runs and studies.", show_default=False)],
+    out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: PATH/plots.",
+                                                show_default=False)] = None,
+) -> None:
+    """Draw the paper's figures from runs, as PNG and PDF, and a summary table of the style metrics.
+
+    Reference curves (Fig. 3), learning curves (Fig. 4, or Fig. 11 for ablations), pelvis paths
+    (Fig. 5) and foot heights (Fig. 8-10), plus summary.md and summary.csv (one row per run).
+    Runs that differ only in train.seed are one line with a band; pelvis paths and foot heights
+    need `gaitlab eval`. Each study under PATH gets its own subfolder. Prints the folders written.
+    """
+    with _reported_errors():
+        from gaitlab.plots import plot_path
+
+        files = plot_path(path, out)
+    for folder in sorted({file.parent for file in files}):
+        print(folder)
+
+
+@app.command()
+def render(
+    run: RunFolder,
+    overrides: RunOverrides = None,
+    seed: Annotated[int, typer.Option(help="Reset seed: the same episode as gaitlab eval's episode SEED.")] = 0,
+    out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/render.",
+                                                show_default=False)] = None,
+) -> None:
+    """Render an evaluation episode: an MP4 and PNG snapshots at the left foot's highest moments (Fig. 6-7).
+
+    Without a display, MuJoCo renders on the CPU with OSMesa (MUJOCO_GL=osmesa when neither
+    MUJOCO_GL nor DISPLAY is set), about 0.2 s per frame: an 18 s episode takes minutes;
+    task.episode_steps=N shortens it. Prints the files written.
+    """
+    with _reported_errors():
+        from gaitlab.render import render as render_episode
+
+        files = render_episode(run, seed, overrides or [], out)
+    for file in files:
+        print(file)
+
+
 # --- sweep (studies) ------------------------------------------------------------------------------
+
+
+def _studies_help() -> str:
+    from gaitlab.studies import available_studies, load_study
+
+    lines = [f"{spec}: {load_study(spec).description}" for spec in available_studies()]
+    return "Studies (sweeps/KIND/NAME.yaml):\n\n" + "\n\n".join(lines)
+
+
+@app.command(epilog=_studies_help())
+def sweep(
+    args: Annotated[list[str], typer.Argument(
+        help="KIND=NAME of the study, then overrides for every run (GROUP=OPTION or KEY=VALUE), "
+             "seeds=N (seeds 0..N-1) and resume=STUDY_FOLDER.", show_default=False)],
+    launcher: Annotated[str, typer.Option(
+        help="local (one job at a time, here) | parallel (local processes) | submitit-local | slurm.")] = "local",
+    threads_per_job: Annotated[Optional[int], typer.Option(
+        help="train.threads and train.torch_threads of each job (SLURM: cpus-per-task); parallel runs "
+             "cores // this many jobs at once. Default: local all cores, slurm 4, others 1.",
+        show_default=False)] = None,
+    dry_run: Annotated[bool, typer.Option(help="Print the jobs and their estimated cost; run nothing.")] = False,
+    samples_per_second: Annotated[Optional[float], typer.Option(
+        help="Training rate for --dry-run's estimate. Default: the rates measured in docs/studies.md.",
+        show_default=False)] = None,
+    partition: Annotated[Optional[str], typer.Option(help="SLURM partition.", show_default=False)] = None,
+    time_min: Annotated[Optional[int], typer.Option(
+        "--time", help="Time limit of each submitit job (min), default 24 h; on SLURM a job that reaches it "
+                       "is requeued and resumed.", show_default=False)] = None,
+    slurm: Annotated[Optional[list[str]], typer.Option(
+        help="Extra SLURM parameter for submitit as KEY=VALUE (repeatable), e.g. account=abc, mem=8G, "
+             "array_parallelism=8.", show_default=False)] = None,
+) -> None:
+    """Run a study: every variant x seed as a training run in one folder runs/<kind>-<name>-<time>/,
+    with study.yaml and summary.csv (docs/studies.md).
+
+    Example: gaitlab sweep ablation=normalization train.total_timesteps=4096 seeds=2
+    """
+    with _reported_errors():
+        from gaitlab import sweep as sweeping
+        from gaitlab.launchers import LaunchOptions
+
+        options = LaunchOptions(launcher=launcher, threads_per_job=threads_per_job, partition=partition,
+                                time_min=time_min, slurm=tuple(slurm or ()))
+        if dry_run:
+            print(sweeping.dry_run(args, options, samples_per_second))
+            return
+        folder = sweeping.run_study(args, options)
+    print(folder)
 
 
 # --- bench (throughput) ---------------------------------------------------------------------------
@@ -91,8 +223,8 @@ def train(overrides: Overrides = None) -> None:
 @app.command()
 def bench(
     overrides: Overrides = None,
-    seconds: Annotated[float, typer.Option(help="Seconds per stage and round.")] = 3.0,
-    rounds: Annotated[int, typer.Option(help="Interleaved rounds; each figure is the median.")] = 3,
+    seconds: Annotated[float, typer.Option(help="Seconds of recorded workload per stage and round.")] = 2.0,
+    rounds: Annotated[int, typer.Option(help="Interleaved rounds; each figure is the median.")] = 5,
     out: Annotated[Optional[Path], typer.Option(help="Also write the JSON line to this file.")] = None,
 ) -> None:
     """Measure samples/s of the physics ceiling, the vec envs, the PPO update and training.
@@ -110,6 +242,40 @@ def bench(
     print(result.json())
     if out is not None:
         write_atomic(out, result.json() + "\n")
+
+
+@app.command()
+def fidelity(
+    overrides: Overrides = None,
+    run: Annotated[Optional[Path], typer.Option(help="Replay this run's policy actions (taken at 2 kHz).")] = None,
+    seconds: Annotated[float, typer.Option(help="Length of the replayed action sequence.")] = 1.8,
+    seeds: Annotated[int, typer.Option(help="Action sequences (or reset seeds) to compare.")] = 3,
+) -> None:
+    """Compare a physics preset (e.g. sim=fast) with the paper's 2 kHz under the same actions.
+
+    Prints pelvis and foot-height differences over time, the worst over the seeds.
+    """
+    with _reported_errors():
+        import numpy as np
+
+        from gaitlab import fidelity as fid
+        from gaitlab.config import compose
+
+        candidate = compose(overrides or [])
+        reference = fid.paper_physics(candidate)
+        steps = round(seconds / candidate.sim.control_period)
+        tables = []
+        for seed in range(seeds):
+            actions = (fid.policy_actions(run, reference, steps, seed) if run is not None
+                       else fid.smooth_random_actions(steps, seed))
+            tables.append(fid.divergence(reference, candidate, actions, seed).set_index("t"))
+        worst = tables[0]
+        for table in tables[1:]:
+            worst = worst.combine(table, np.fmax)
+    source = f"policy of {run}" if run is not None else "smooth random actions"
+    print(f"sim={candidate.sim.name} vs sim=paper, {source}, worst of {seeds} seeds (mm):")
+    marks = [t for t in worst.index if round(t / 0.3, 6).is_integer()]
+    print((worst.loc[marks] * 1000).round(2).to_string())
 
 
 def main() -> None:

@@ -195,12 +195,24 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     return from_container(OmegaConf.to_container(raw, resolve=True))
 
 
-def from_container(data: dict[str, Any], overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """Builds a validated Config from plain data (e.g. a run's config.yaml) plus `key=value` overrides."""
+def from_container(
+    data: dict[str, Any], overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False
+) -> Config:
+    """Builds a validated Config from plain data (e.g. a run's config.yaml) plus overrides.
+
+    Args:
+        data: a whole config as plain data.
+        overrides: ``key=value`` overrides; with `allow_groups` also ``group=option``, which
+            replaces that group's section with the option's file (e.g. ``command=lateral``).
+        allow_groups: whether ``group=option`` overrides are allowed (a resumed run keeps its groups).
+    """
     for override in overrides:
-        _check_override(override, allow_groups=False)
+        _check_override(override, allow_groups=allow_groups)
+    options = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in GROUPS]
+    values = [o for o in overrides if o not in options]
     try:
-        merged = OmegaConf.merge(OmegaConf.structured(Config), data, OmegaConf.from_dotlist(list(overrides)))
+        sections = [_group_option(*o.split("=", 1)) for o in options]
+        merged = OmegaConf.merge(OmegaConf.structured(Config), data, *sections, OmegaConf.from_dotlist(values))
         cfg = OmegaConf.to_object(merged)
     except OmegaConfBaseException as error:
         raise ConfigError(_omegaconf_message(error)) from None
@@ -219,8 +231,8 @@ def save(cfg: Config, path: Path) -> None:
     write_atomic(path, OmegaConf.to_yaml(OmegaConf.create(to_container(cfg))))
 
 
-def load(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """Reads a resolved config.yaml written by `save`."""
+def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False) -> Config:
+    """Reads a resolved config.yaml written by `save`, plus overrides (see `from_container`)."""
     import yaml
 
     try:
@@ -229,7 +241,7 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
         raise ConfigError(f"{path}: not a readable gaitlab config ({_first_line(error)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")
-    return from_container(data, overrides)
+    return from_container(data, overrides, allow_groups)
 
 
 def validate(cfg: Config) -> None:
@@ -284,6 +296,12 @@ def validate(cfg: Config) -> None:
 
 
 ACTIVATIONS = ("relu", "tanh", "elu")
+
+
+def _group_option(group: str, option: str) -> Any:
+    """One group option's file as a config section, e.g. ``{"command": {...lateral.yaml...}}``."""
+    group = group.lstrip("+~")
+    return OmegaConf.create({group: OmegaConf.load(config_dir() / group / f"{option}.yaml")})
 
 
 def _require(ok: bool, key: str, value: Any, allowed: str) -> None:

@@ -13,10 +13,10 @@ RECENT_EPISODES = 64
 
 
 class Progress:
-    """Tracks samples towards `total` and the mean survival of the recent episodes."""
+    """Tracks work done (in `unit`s, e.g. samples) towards `total` and the mean survival of the recent episodes."""
 
     def __init__(self, total: int, start: int = 0, unit: str = "samples", stream=None):
-        self.total, self.start, self.done = total, start, start
+        self.total, self.start, self.done, self.unit = total, start, start, unit
         self.stream = stream or sys.stderr
         self._survival: collections.deque[int] = collections.deque(maxlen=RECENT_EPISODES)
         self._t0 = self._last_log = time.monotonic()
@@ -46,7 +46,7 @@ class Progress:
         elapsed = time.monotonic() - self._t0
         rate = (self.done - self.start) / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
-        return (f"{self.done}/{self.total} samples ({100 * self.done / self.total:.1f}%), {rate:.0f} samples/s, "
+        return (f"{self.done}/{self.total} {self.unit} ({100 * self.done / self.total:.1f}%), {rate:.1f} {self.unit}/s, "
                 f"ETA {_duration(eta)}, mean survival {self.mean_survival:.0f} steps")
 
     def close(self) -> None:

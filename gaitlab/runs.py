@@ -27,6 +27,10 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 
+# The files of an evaluation folder (RUN/eval by default), written by gaitlab.evaluate.
+EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG = "steps.parquet", "metrics.json", "eval_config.yaml"
+
+
 @dataclass(frozen=True)
 class RunPaths:
     """The files of one run folder."""
@@ -64,6 +68,10 @@ class RunPaths:
     @property
     def eval(self) -> Path:
         return self.root / "eval"
+
+    @property
+    def render(self) -> Path:
+        return self.root / "render"
 
     def exists(self) -> bool:
         return self.config.is_file()

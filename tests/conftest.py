@@ -44,3 +44,20 @@ def env(cfg, model):
 def tiny_overrides(tmp_path):
     """Overrides for a few-thousand-sample training run inside tmp_path."""
     return [*TINY, f"run.root={tmp_path / 'runs'}"]
+
+
+@pytest.fixture(scope="session")
+def trained_run(tmp_path_factory):
+    """A tiny training run (2048 samples), trained once per session; copy it before changing it."""
+    from gaitlab.train import train
+
+    return train(compose([*TINY, "train.total_timesteps=2048", "run.name=tiny",
+                          f"run.root={tmp_path_factory.mktemp('trained')}"])).root
+
+
+@pytest.fixture
+def tiny_run(trained_run, tmp_path):
+    """A private copy of `trained_run` in tmp_path/runs/tiny."""
+    import shutil
+
+    return Path(shutil.copytree(trained_run, tmp_path / "runs" / "tiny"))

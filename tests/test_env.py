@@ -165,3 +165,15 @@ def test_paper_model_loads_through_robot_mjcf(model):
     assert obs[0] == pytest.approx(1.0059, abs=1e-3)
     obs, *_ = env.step(np.zeros(10))
     assert np.isfinite(obs).all()
+
+
+def test_foot_vertical_velocity_is_the_rate_of_change_of_foot_height(env):
+    rng = np.random.default_rng(2)
+    for _ in range(4):
+        env.step(rng.uniform(-0.5, 0.5, 10))
+        height_before = env.foot_heights().copy()
+        mujoco.mj_step(env.model, env.data)  # one 0.5 ms physics step
+        mujoco.mj_kinematics(env.model, env.data)
+        rate = (env.foot_heights() - height_before) / env.model.opt.timestep
+        # Semi-implicit Euler moves the positions with the step's new velocities.
+        np.testing.assert_allclose(env.foot_vertical_velocities(), rate, atol=0.002)

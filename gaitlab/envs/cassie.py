@@ -82,11 +82,16 @@ class CassieSineEnv(gym.Env):
         return self.data.xpos[self.layout.foot_bodies, 2] - self.config.robot.foot_height_offset
 
     def foot_vertical_velocities(self) -> np.ndarray:
-        """[left, right] vertical velocity of the foot origins (m/s)."""
+        """[left, right] vertical velocity of the foot origins (m/s), the points `foot_heights` measures."""
+        # mj_step leaves the com-based velocities one substep old and `step` only refreshes poses;
+        # recomputing them here costs microseconds and keeps training's step free of it.
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_comVel(self.model, self.data)
         velocity = np.zeros(6)
         out = np.zeros(2)
         for i, body in enumerate(self.layout.foot_bodies):
-            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+            # XBODY: the body frame's origin; BODY would be its centre of mass.
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_XBODY, body, velocity, 0)
             out[i] = velocity[5]
         return out
 
@@ -169,12 +174,16 @@ class CassieSineEnv(gym.Env):
     def render(self):
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, height=480, width=640)
+        self._renderer.update_scene(self.data, self.tracking_camera())
+        return self._renderer.render()
+
+    def tracking_camera(self) -> mujoco.MjvCamera:
+        """A free camera 3 m from the pelvis, 15 degrees above it, that follows it."""
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         camera.lookat[:] = self.pelvis_position() - [0.0, 0.0, 0.4]
         camera.distance, camera.azimuth, camera.elevation = 3.0, 120.0, -15.0
-        self._renderer.update_scene(self.data, camera)
-        return self._renderer.render()
+        return camera
 
     def close(self):
         if self._renderer is not None:

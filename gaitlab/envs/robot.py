@@ -16,8 +16,8 @@ INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtInteg
                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
 SOLVERS = {"pgs": mujoco.mjtSolver.mjSOL_PGS, "cg": mujoco.mjtSolver.mjSOL_CG, "newton": mujoco.mjtSolver.mjSOL_NEWTON}
 # MuJoCo resets MjData and counts one of these when the state diverges.
-INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-                        mujoco.mjtWarning.mjWARN_BADQVEL)
+INSTABILITY_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                                 mujoco.mjtWarning.mjWARN_BADQVEL], dtype=int)
 
 
 def mjcf_path(robot: RobotConfig) -> Path:
@@ -156,4 +156,4 @@ class CassieLayout:
 
 def instability_count(data: mujoco.MjData) -> int:
     """How often MuJoCo found a diverged state (and reset the data) so far."""
-    return sum(data.warning[w].number for w in INSTABILITY_WARNINGS)
+    return int(data.warning.number[INSTABILITY_WARNINGS].sum())

@@ -1,0 +1,192 @@
+"""Style metrics: how closely an evaluated gait matches the style that was asked for.
+
+Pure functions of one episode's per-step arrays (control steps in time order, feet as columns
+[left, right]) and of the steps DataFrame that `gaitlab.evaluate` writes, where a per-foot
+quantity Q is in the columns ``Q_left`` and ``Q_right``. A metric that an episode cannot define
+(too short to have a swing, or to last past the warm-up) is NaN, written as null in JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from gaitlab import reference
+from gaitlab.config import StyleConfig
+
+SIDES = ("left", "right")
+# s; the start from standing still is not yet the gait, so velocity error and double support skip it.
+WARMUP_S = 2.0
+# Each measured value, then the style's value it is compared with ("next to").
+METRIC_KEYS = (
+    "survival_steps",
+    "velocity_error",
+    "clearance",
+    "clearance_target",
+    "double_support_fraction",
+    "double_support_fraction_target",
+    "stride_period",
+    "stride_period_target",
+    "imitation_rmse",
+)
+
+
+def swings(contact: np.ndarray) -> list[slice]:
+    """The complete swings of one foot.
+
+    A swing is a maximal run of steps out of contact. It is complete when it begins after a step in
+    contact (lift-off) and ends before one (touch-down); a run cut off by the start or the end of
+    the trace is left out, as its peak and its timing are unknown.
+
+    Args:
+        contact: (n,) whether the foot touches anything at each step.
+
+    Returns:
+        Index slices of the airborne steps, from the lift-off step to the last airborne step.
+    """
+    airborne = ~np.asarray(contact, dtype=bool)
+    change = np.diff(airborne.astype(np.int8))
+    lift_offs = np.flatnonzero(change == 1) + 1  # first airborne step
+    touch_downs = np.flatnonzero(change == -1) + 1  # first step back in contact
+    if lift_offs.size:
+        touch_downs = touch_downs[touch_downs > lift_offs[0]]
+    return [slice(start, stop) for start, stop in zip(lift_offs, touch_downs)]
+
+
+def swing_peaks(height: np.ndarray, contact: np.ndarray) -> np.ndarray:
+    """Peak foot height (m) of every complete swing of every foot.
+
+    Args:
+        height: (n, feet) foot heights (m).
+        contact: (n, feet) foot contacts.
+    """
+    height, contact = np.asarray(height), np.asarray(contact)
+    return np.array([height[s, foot].max() for foot in range(height.shape[1]) for s in swings(contact[:, foot])])
+
+
+def clearance(height: np.ndarray, contact: np.ndarray) -> float:
+    """Mean peak foot height (m) over the complete swings of both feet; NaN without a swing.
+
+    Compared with the style's h - dh (eq. 11).
+    """
+    return _mean(swing_peaks(height, contact))
+
+
+def stride_period(contact: np.ndarray, time: np.ndarray) -> float:
+    """Mean time (s) between successive touch-downs of the same foot, pooled over the feet.
+
+    A touch-down is the first in-contact step after a complete swing. NaN when no foot touched
+    down twice. Compared with the style's period T.
+
+    Args:
+        contact: (n, feet) foot contacts.
+        time: (n,) time of each step (s).
+    """
+    contact, time = np.asarray(contact), np.asarray(time)
+    intervals = [np.diff([time[s.stop] for s in swings(contact[:, foot])]) for foot in range(contact.shape[1])]
+    return _mean(np.concatenate(intervals))
+
+
+def double_support_fraction(contact: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
+    """Share of the steps after `warmup` (s) with both feet in contact; NaN without such steps.
+
+    Compared with the reference's 4 asin(dh/h) / 2 pi (Sec. III-C).
+
+    Args:
+        contact: (n, feet) foot contacts.
+        time: (n,) time of each step (s).
+        warmup: steps at or before this time (s) are left out.
+    """
+    both = np.asarray(contact, dtype=bool).all(axis=1)
+    return _mean(both[np.asarray(time) > warmup])
+
+
+def velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
+    """Mean over the steps after `warmup` (s) of |v_xy - v_c| (m/s, Euclidean norm); NaN without such steps.
+
+    Args:
+        velocity: (n, 2) pelvis [vx, vy] (m/s, world frame).
+        command: (n, 2) commanded [vx, vy] (m/s), or (2,).
+        time: (n,) time of each step (s).
+        warmup: steps at or before this time (s) are left out.
+    """
+    error = np.linalg.norm(np.asarray(velocity) - np.asarray(command), axis=-1)
+    return _mean(error[np.asarray(time) > warmup])
+
+
+def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
+    """sqrt(mean((h_foot - h_ref)^2)) (m) over all steps and both feet; NaN for no steps."""
+    error = np.asarray(height) - np.asarray(target)
+    return math.sqrt(_mean(error**2)) if error.size else math.nan
+
+
+def style_targets(style: StyleConfig) -> dict[str, float]:
+    """What the style asks for: peak clearance h - dh (m), double-support share, period T (s)."""
+    return {
+        "clearance_target": style.clearance,
+        "double_support_fraction_target": float(reference.double_support_fraction(style)),
+        "stride_period_target": style.period,
+    }
+
+
+def episode_metrics(episode: pd.DataFrame, style: StyleConfig) -> dict[str, float]:
+    """All metrics (METRIC_KEYS) of one episode's rows of a steps DataFrame, for the style it was asked for."""
+    time = episode["t"].to_numpy()
+    contact = feet(episode, "contact").astype(bool)
+    height = feet(episode, "h_foot")
+    values = {
+        "survival_steps": len(episode),
+        "velocity_error": velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
+                                         episode[["command_vx", "command_vy"]].to_numpy(), time),
+        "clearance": clearance(height, contact),
+        "double_support_fraction": double_support_fraction(contact, time),
+        "stride_period": stride_period(contact, time),
+        "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
+        **style_targets(style),
+    }
+    return {key: values[key] for key in METRIC_KEYS}
+
+
+def summarize(steps: pd.DataFrame, style: StyleConfig) -> dict[str, Any]:
+    """Metrics of every episode in a steps DataFrame and their means.
+
+    Returns:
+        ``{"episodes": [metrics of episode 0, 1, ...], "mean": {...}}`` with the same keys
+        (METRIC_KEYS); a mean is over the episodes that define the metric, NaN if none does.
+    """
+    episodes = [episode_metrics(rows, style) for _, rows in steps.groupby("episode", sort=True)]
+    mean = {key: _mean(np.array([e[key] for e in episodes], dtype=float)) for key in METRIC_KEYS}
+    return {"episodes": episodes, "mean": mean}
+
+
+def to_json(result: Any) -> str:
+    """Metrics as JSON text, NaN written as null (JSON has no NaN)."""
+    return json.dumps(_finite_or_none(result), indent=2) + "\n"
+
+
+def feet(frame: pd.DataFrame, quantity: str) -> np.ndarray:
+    """(n, 2) [left, right] values of a per-foot quantity, e.g. ``feet(steps, "h_foot")``."""
+    return frame[[f"{quantity}_{side}" for side in SIDES]].to_numpy()
+
+
+def _mean(values: np.ndarray) -> float:
+    """Mean of the finite values; NaN (without numpy's empty-slice warning) if there are none."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    return float(values.mean()) if values.size else math.nan
+
+
+def _finite_or_none(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {key: _finite_or_none(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(item) for item in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value

@@ -1,0 +1,570 @@
+"""The paper's figures from run folders.
+
+The figure functions take DataFrames (or styles) and return matplotlib Figures; they neither show
+nor save, and set no global style. `plot_path` finds the runs under a path, groups them into
+comparisons (runs that differ only in their seed) and saves every figure their data allow, plus
+a summary table of the style metrics.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import EngFormatter
+
+from gaitlab import config as config_module
+from gaitlab import metrics, reference
+from gaitlab.config import GROUPS, Config, StyleConfig
+from gaitlab.errors import GaitlabError, RunFolderError
+from gaitlab.runs import EVAL_METRICS, EVAL_STEPS, RunPaths, read_csv, read_status, write_atomic
+
+FORMATS = ("png", "pdf")
+STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep)
+MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
+FOOT_WINDOW_S = 3.0  # s of foot heights shown, from the end of the warm-up when the episode lasts
+EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
+GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
+SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
+LEFT, RIGHT = "tab:blue", "tab:red"
+# (episodes.csv column, axis label) of the learning curves (Fig. 4, 11).
+LEARNING_CURVES = (
+    ("imitation_nominal", "nominal imitation reward $r^{I*}$"),
+    ("performance", "performance reward $r^{P}$"),
+    ("survival_steps", "survival steps per episode"),
+)
+# Config keys that do not make two runs different experiments (the seed makes them repeats).
+NOT_COMPARED = frozenset({
+    "train.seed", "train.total_timesteps", "train.threads", "train.torch_threads", "train.device",
+    "train.eval_episodes", "train.checkpoint_every", "run.name", "run.root",
+})
+
+
+@dataclass
+class RunData:
+    """One run folder's contents, as far as they go."""
+
+    paths: RunPaths
+    config: Config
+    state: str  # status.json's state; "" when it has none
+    samples: Optional[int]  # timesteps trained so far
+    episodes: pd.DataFrame  # episodes.csv; empty when nothing is logged yet
+    steps: Optional[pd.DataFrame]  # eval/steps.parquet; None when not evaluated
+    metrics: Optional[dict[str, Any]]  # eval/metrics.json
+
+    @property
+    def seed(self) -> int:
+        return self.config.train.seed
+
+
+@dataclass
+class Comparison:
+    """Runs that differ only in their seed: one line (with a band) per figure."""
+
+    label: str
+    runs: list[RunData]
+
+    @property
+    def config(self) -> Config:
+        return self.runs[0].config
+
+    def evaluation(self) -> Optional[pd.DataFrame]:
+        """The longest evaluation episode of the lowest seed that has one."""
+        for run in sorted(self.runs, key=lambda r: r.seed):
+            if run.steps is not None and not run.steps.empty:
+                return longest_episode(run.steps)
+        return None
+
+
+# --- figures --------------------------------------------------------------------------------------
+
+
+def reference_figure(styles: Mapping[str, StyleConfig]) -> Figure:
+    """Fig. 3: each style's reference foot heights (eq. 11-12, phi0 = 0) over two periods, double support shaded."""
+    fig = Figure(figsize=(7.0, 1.0 + 2.0 * len(styles)), layout="constrained")
+    axes = fig.subplots(len(styles), 1, sharex=True, squeeze=False)[:, 0]
+    duration = 2.0 * max(style.period for style in styles.values())
+    time = np.linspace(0.0, duration, 1000)
+    for ax, (letter, (label, style)) in zip(axes, _lettered(styles.items())):
+        heights = reference.reference_heights(time, style)
+        ax.fill_between(time, 0, style.clearance * 1.1, where=(heights == 0).all(axis=1), color="0.9", lw=0,
+                        label="double support")
+        ax.plot(time, heights[:, 0], color=LEFT, label="left foot")
+        ax.plot(time, heights[:, 1], color=RIGHT, label="right foot")
+        ax.set_title(f"({letter}) {label}: h − Δh = {style.clearance:g} m, Δh/h = {style.double_support_ratio:g}, "
+                     f"T = {style.period:g} s", fontsize="medium")
+        ax.set_ylabel("reference height (m)")
+        ax.set_ylim(0, None)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    axes[-1].set_xlabel("time (s)")
+    axes[-1].set_xlim(0, duration)
+    fig.suptitle("Generated gait references for the feet (Fig. 3)")
+    return fig
+
+
+def learning_curves_figure(
+    curves: Mapping[str, Sequence[pd.DataFrame]], title: str, colors: Optional[Mapping[str, str]] = None
+) -> Figure:
+    """Fig. 4 / 11: nominal imitation reward, performance reward and survival steps against samples.
+
+    Args:
+        curves: per comparison label, the episodes.csv of each seed (columns timesteps and LEARNING_CURVES).
+        title: the figure's title.
+        colors: per label, its color (default: the color cycle in order), to match other figures.
+
+    Each line is the EMA of the per-episode values (mean over the seeds' EMAs with several seeds);
+    its band spans the middle half of the raw values near it (one seed) or the seeds' EMAs (several).
+    """
+    fig = Figure(figsize=(13.0, 4.0), layout="constrained")
+    axes = fig.subplots(1, len(LEARNING_CURVES))
+    colors = colors or default_colors(curves)
+    for label, frames in curves.items():
+        color = colors[label]
+        for ax, (column, _) in zip(axes, LEARNING_CURVES):
+            x, line, low, high = smoothed_curve(frames, column)
+            ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
+            ax.plot(x, line, color=color, label=_with_seeds(label, len(frames)))
+    for ax, (_, ylabel) in zip(axes, LEARNING_CURVES):
+        ax.set_xlabel("samples")
+        ax.set_ylabel(ylabel)
+        ax.xaxis.set_major_formatter(EngFormatter())
+        ax.grid(alpha=0.3)
+    axes[-1].axhline(SUCCESS_SURVIVAL_STEPS, color="0.4", ls=":", lw=1, label=f"{SUCCESS_SURVIVAL_STEPS} steps (9 s)")
+    handles, labels = axes[-1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize="small",
+               title="lines: EMA; bands: middle half of the raw values (1 seed) or range over seeds",
+               title_fontsize="small")
+    fig.suptitle(title)
+    return fig
+
+
+def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[Mapping[str, str]] = None) -> Figure:
+    """Fig. 5: pelvis x-y path of one evaluation episode per comparison, marks every 1.8 s, commanded path dashed.
+
+    Args:
+        episodes: per comparison label, one evaluation episode's steps rows.
+        colors: per label, its color (default: the color cycle in order).
+    """
+    fig = Figure(figsize=(6.5, 6.0), layout="constrained")
+    ax = fig.subplots()
+    colors = colors or default_colors(episodes)
+    for label, episode in episodes.items():
+        color = colors[label]
+        time = episode["t"].to_numpy()
+        ax.plot(episode["pelvis_x"], episode["pelvis_y"], color=color, label=label)
+        marks = mark_indices(time, MARK_INTERVAL_S)
+        ax.plot(episode["pelvis_x"].iloc[marks], episode["pelvis_y"].iloc[marks], "o", color=color, ms=4)
+        command = episode[["command_vx", "command_vy"]].to_numpy()[0]
+        commanded = np.outer([0.0, time[-1]], command)  # the integrated command of eq. 9, from the start
+        ax.plot(commanded[:, 0], commanded[:, 1], color=color, ls="--", lw=1)
+    ax.plot(0, 0, "k+", ms=10)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.4", ls="--", lw=1, label="commanded path"),
+                Line2D([], [], color="0.4", marker="o", ls="", ms=4, label=f"every {MARK_INTERVAL_S:g} s"),
+                Line2D([], [], color="k", marker="+", ls="", ms=10, label="start")]
+    ax.legend(handles=handles, fontsize="small")
+    fig.suptitle("Pelvis positions tracking the velocity commands (Fig. 5)")
+    return fig
+
+
+def foot_heights_figure(
+    episodes: Mapping[str, pd.DataFrame], title: str, colors: Optional[Mapping[str, str]] = None
+) -> Figure:
+    """Fig. 8-10: foot heights against the reference over time, one panel per comparison, and a last
+    panel of the left foot's height against its vertical velocity.
+
+    Args:
+        episodes: per comparison label, one evaluation episode's steps rows.
+        title: the figure's title.
+        colors: per label, its color in the last panel (default: the color cycle in order).
+    """
+    colors = colors or default_colors(episodes)
+    panels = len(episodes) + 1
+    fig = Figure(figsize=(4.3 * panels, 3.8), layout="constrained")
+    axes = fig.subplots(1, panels)
+    lettered = list(_lettered(episodes.items()))
+    for ax, (letter, (label, episode)) in zip(axes, lettered):
+        shown = episode[foot_window(episode["t"].to_numpy())]
+        for side, color in zip(metrics.SIDES, (LEFT, RIGHT)):
+            ax.plot(shown["t"], shown[f"h_ref_{side}"], color=color, ls="--", lw=1, label=f"{side} reference")
+            ax.plot(shown["t"], shown[f"h_foot_{side}"], color=color, label=f"{side} foot")
+        ax.set_title(f"({letter}) {label}", fontsize="medium")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("foot height (m)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize="small")
+    phase_ax = axes[-1]
+    for letter, (label, episode) in lettered:
+        shown = episode[foot_window(episode["t"].to_numpy())]
+        phase_ax.plot(shown["v_foot_left"], shown["h_foot_left"], color=colors[label], label=f"({letter}) {label}")
+    phase_ax.set_title(f"({_letter(len(lettered))}) left foot: height vs. vertical velocity", fontsize="medium")
+    phase_ax.set_xlabel("foot vertical velocity (m/s)")
+    phase_ax.set_ylabel("foot height (m)")
+    phase_ax.grid(alpha=0.3)
+    phase_ax.legend(fontsize="small")
+    fig.suptitle(title)
+    return fig
+
+
+# --- curve and episode helpers --------------------------------------------------------------------
+
+
+def ema(values: np.ndarray, span: float) -> np.ndarray:
+    """Exponential moving average with weight 2 / (span + 1) per value, bias-corrected at the start."""
+    return pd.Series(np.asarray(values, dtype=float)).ewm(span=span).mean().to_numpy()
+
+
+def smoothed_curve(frames: Sequence[pd.DataFrame], column: str) -> tuple[np.ndarray, ...]:
+    """(samples, line, band low, band high) of one learning curve.
+
+    One seed: the EMA of the per-episode values, banded by the raw values' running quartiles
+    (25th to 75th percentile) over one EMA span. Several seeds: the mean of the seeds' EMAs on a
+    common sample grid, banded by their min and max; a seed whose log ends early counts only as
+    far as it goes. Empty arrays when no frame has values.
+    """
+    curves = [curve for curve in (_ema_curve(frame, column) for frame in frames) if curve[0].size]
+    if not curves:
+        return (np.array([]),) * 4
+    if len(curves) == 1:
+        x, line, values, span = curves[0]
+        rolling = pd.Series(values).rolling(int(span), center=True, min_periods=1)
+        return x, line, rolling.quantile(0.25).to_numpy(), rolling.quantile(0.75).to_numpy()
+    grid = np.linspace(min(c[0][0] for c in curves), max(c[0][-1] for c in curves), GRID_POINTS)
+    stacked = np.array([np.interp(grid, x, line, left=np.nan, right=np.nan) for x, line, _, _ in curves])
+    covered = np.isfinite(stacked).any(axis=0)
+    grid, stacked = grid[covered], stacked[:, covered]
+    return grid, np.nanmean(stacked, axis=0), np.nanmin(stacked, axis=0), np.nanmax(stacked, axis=0)
+
+
+def _ema_curve(frame: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    rows = frame[["timesteps", column]].dropna()
+    values = rows[column].to_numpy(dtype=float)
+    span = max(1.0, EMA_SPAN * len(values))
+    return rows["timesteps"].to_numpy(dtype=float), ema(values, span), values, span
+
+
+def longest_episode(steps: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the episode with the most steps (the first such)."""
+    lengths = steps.groupby("episode", sort=True).size()
+    return steps[steps["episode"] == lengths.idxmax()]
+
+
+def mark_indices(time: np.ndarray, interval: float) -> np.ndarray:
+    """Indices of the steps nearest to interval, 2 interval, ... (s) within `time`."""
+    marks = np.arange(interval, time[-1] + 1e-9, interval)
+    return np.unique(np.abs(time[None, :] - marks[:, None]).argmin(axis=1)) if marks.size else np.array([], int)
+
+
+def foot_window(time: np.ndarray) -> np.ndarray:
+    """Which steps the foot-height panels show: FOOT_WINDOW_S after the warm-up when the episode
+    lasts that long, else its first FOOT_WINDOW_S."""
+    start = metrics.WARMUP_S if time[-1] >= metrics.WARMUP_S + FOOT_WINDOW_S else 0.0
+    return (time > start) & (time <= start + FOOT_WINDOW_S)
+
+
+def default_colors(labels: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:
+    """Matplotlib's color cycle, in order of the labels."""
+    return {label: f"C{index % 10}" for index, label in enumerate(labels)}
+
+
+def _with_seeds(label: str, seeds: int) -> str:
+    return f"{label} ({seeds} seeds)" if seeds > 1 else label
+
+
+def _letter(index: int) -> str:
+    return chr(ord("a") + index)
+
+
+def _lettered(items: Iterable[Any]) -> Iterator[tuple[str, Any]]:
+    return ((_letter(i), item) for i, item in enumerate(items))
+
+
+# --- comparisons ----------------------------------------------------------------------------------
+
+
+def comparisons(runs: Sequence[RunData]) -> list[Comparison]:
+    """Runs grouped into comparisons by what differs between their configs, sorted by label.
+
+    Runs whose configs differ only in NOT_COMPARED keys (the seed above all) are repeats of one
+    comparison. A label names what differs: a config group's option (e.g. ``clearance_0.20``)
+    stands for all of that group's values, other keys show as ``key=value``; when nothing
+    differs, the label is ``<style>, <command>, <ablation>``.
+    """
+    labels = comparison_labels([run.config for run in runs])
+    groups: dict[str, list[RunData]] = {}
+    for label, run in zip(labels, runs):
+        groups.setdefault(label, []).append(run)
+    return [Comparison(label, sorted(groups[label], key=lambda r: r.seed)) for label in sorted(groups)]
+
+
+def comparison_labels(configs: Sequence[Config]) -> list[str]:
+    """One label per config (see `comparisons`)."""
+    flat = [_flatten(config_module.to_container(cfg)) for cfg in configs]
+    varying = _varying_keys(flat)
+    named = {key.split(".")[0] for key in varying if key.split(".")[0] in GROUPS and key.endswith(".name")}
+    shown = [key for key in varying if key.split(".")[0] not in named or key.endswith(".name")]
+    if not shown:
+        return [f"{cfg.style.name}, {cfg.command.name}, {cfg.ablation.name}" for cfg in configs]
+    return [", ".join(str(f[key]) if key.endswith(".name") else f"{key}={f[key]}" for key in shown) for f in flat]
+
+
+def _varying_keys(flat: Sequence[dict[str, Any]]) -> list[str]:
+    keys = sorted({key for f in flat for key in f} - NOT_COMPARED)
+    return [key for key in keys if len({repr(f.get(key)) for f in flat}) > 1]
+
+
+def _flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def learning_title(configs: Sequence[Config]) -> str:
+    """The paper's title for learning curves that compare these configs."""
+    varying = _varying_keys([_flatten(config_module.to_container(cfg)) for cfg in configs])
+    if any(key.startswith("ablation.") for key in varying):
+        return "Learning curves for ablation studies of imitation and normalization (Fig. 11)"
+    if any(key.startswith("command.") for key in varying):
+        return "Learning curves for different velocity commands (Fig. 4)"
+    return "Learning curves (Fig. 4)"
+
+
+def foot_heights_title(configs: Sequence[Config]) -> str:
+    """The paper's title for foot-height curves that compare these configs' styles."""
+    varying = set(_varying_keys([_flatten(config_module.to_container(cfg)) for cfg in configs]))
+    titles = {
+        "style.clearance": "Foot height curves for different h − Δh values (Fig. 8)",
+        "style.double_support_ratio": "Foot height curves for different double-support spans (Fig. 9)",
+        "style.period": "Foot height curves for different gait frequencies (Fig. 10)",
+    }
+    differing = [title for key, title in titles.items() if key in varying]
+    return differing[0] if len(differing) == 1 else "Foot height curves against the references (Fig. 8-10)"
+
+
+# --- summary table --------------------------------------------------------------------------------
+
+SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "eval_episodes", *metrics.METRIC_KEYS)
+
+
+def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
+    """One row per run: where it is (relative to `root`), its comparison, seed, state, samples and
+    mean style metrics (blank when it has not been evaluated) beside the style's targets."""
+    rows = []
+    for group in groups:
+        for run in group.runs:
+            # The targets come from the config, so they show before any evaluation.
+            mean = {**metrics.style_targets(run.config.style), **(run.metrics or {}).get("mean", {})}
+            rows.append({
+                "run": _relative(run.paths.root, root),
+                "comparison": group.label,
+                "seed": run.seed,
+                "state": run.state,
+                "samples": run.samples,
+                "eval_episodes": len(run.metrics["episodes"]) if run.metrics else None,
+                **{key: mean.get(key) for key in metrics.METRIC_KEYS},
+            })
+    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+
+
+def summary_markdown(table: pd.DataFrame) -> str:
+    """The summary table as Markdown, with the metrics' units."""
+    def cell(value: Any) -> str:
+        if value is None or (isinstance(value, float) and not np.isfinite(value)):
+            return "–"
+        if isinstance(value, float):
+            return f"{value:.0f}" if value.is_integer() and abs(value) >= 1 else f"{value:.3g}"
+        return str(value)
+
+    lines = ["# Style metrics (means over evaluation episodes)", "",
+             "| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.astype(object).itertuples(index=False)]
+    lines += ["", "Units: velocity_error (m/s, after the first 2 s), clearance (m, mean peak foot height per "
+              "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
+              "stride_period (s, between touch-downs of a foot), imitation_rmse (m, foot height vs. "
+              "reference). Each *_target is what the style asks for: h − Δh, 4 asin(Δh/h) / 2π, T."]
+    return "\n".join(lines) + "\n"
+
+
+def _relative(path: Path, root: Path) -> str:
+    try:
+        return str(path.relative_to(root)) if path != root else path.name
+    except ValueError:
+        return str(path)
+
+
+# --- finding, loading and saving ------------------------------------------------------------------
+
+
+def plot_path(path: Path | str, out: Path | str | None = None) -> list[Path]:
+    """Saves the figures and the summary of a run, a study, or a folder of runs and studies.
+
+    Each study (a folder with study.yaml) is one set of comparisons, the loose runs another; with
+    several sets, each goes to its own subfolder of `out` (named after its folder). Figures whose
+    data no run has (e.g. pelvis paths before any evaluation) are left out; a run with nothing
+    logged is skipped with one warning line on stderr.
+
+    Args:
+        path: a run folder (with config.yaml), a study folder, or a folder holding them.
+        out: where the files go; PATH/plots by default.
+
+    Returns:
+        The files written.
+
+    Raises:
+        RunFolderError: `path` is missing or holds no run.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        raise RunFolderError(f"{path}: no such run or study folder")
+    sets = plot_sets(path)
+    if not any(runs for _, runs in sets):
+        raise RunFolderError(f"{path}: no gaitlab runs in it (a run folder holds config.yaml)")
+    out = Path(out) if out is not None else path / "plots"
+    written: list[Path] = []
+    for name, found in sets:
+        runs = [run for run in (load_run(paths) for paths in found) if run is not None]
+        if runs:
+            written += save_figures(runs, out / name, root=path)
+    return written
+
+
+def plot_sets(path: Path) -> list[tuple[str, list[RunPaths]]]:
+    """(subfolder name, runs) of each set `plot_path` draws; a single set gets the name ""."""
+    if RunPaths(path).exists() or (path / STUDY_FILE).is_file():
+        return [("", find_runs(path))]
+    studies: list[Path] = []
+    loose: list[RunPaths] = []
+    _collect(path, studies, loose)
+    sets = [(str(study.relative_to(path)), find_runs(study)) for study in studies]
+    if loose:
+        sets.append(("", loose))
+    return [("", runs) for _, runs in sets] if len(sets) == 1 else sets
+
+
+def find_runs(folder: Path) -> list[RunPaths]:
+    """The run folders (holding config.yaml) in and below `folder`, by path; a run's own subfolders are not searched."""
+    if RunPaths(folder).exists():
+        return [RunPaths(folder)]
+    return [run for child in _subfolders(folder) for run in find_runs(child)]
+
+
+def _collect(folder: Path, studies: list[Path], loose: list[RunPaths]) -> None:
+    for child in _subfolders(folder):
+        if RunPaths(child).exists():
+            loose.append(RunPaths(child))
+        elif (child / STUDY_FILE).is_file():
+            studies.append(child)
+        else:
+            _collect(child, studies, loose)
+
+
+def _subfolders(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
+
+
+def load_run(paths: RunPaths) -> Optional[RunData]:
+    """A run's config, logs and evaluation, as far as they go; None (after one warning line) when
+    its config is unreadable or it has logged nothing yet."""
+    try:
+        cfg = config_module.load(paths.config)
+    except GaitlabError as error:
+        _warn(f"skipping {paths.root}: {error}")
+        return None
+    episodes = _read_episodes(paths)
+    steps, result = _read_evaluation(paths)
+    if episodes.empty and steps is None:
+        _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
+        return None
+    status = read_status(paths)
+    return RunData(paths, cfg, str(status.get("state", "")), status.get("timesteps"), episodes, steps, result)
+
+
+def _read_episodes(paths: RunPaths) -> pd.DataFrame:
+    if not paths.episodes.is_file():
+        return pd.DataFrame()
+    try:
+        frame = read_csv(paths.episodes)
+    except GaitlabError as error:
+        _warn(f"{paths.root}: learning curves left out: {error}")
+        return pd.DataFrame()
+    needed = ["timesteps", *(column for column, _ in LEARNING_CURVES)]
+    if not frame.empty and not set(needed) <= set(frame.columns):
+        missing = sorted(set(needed) - set(frame.columns))
+        _warn(f"{paths.episodes}: learning curves left out: it lacks columns {missing}")
+        return pd.DataFrame()
+    return frame
+
+
+def _read_evaluation(paths: RunPaths) -> tuple[Optional[pd.DataFrame], Optional[dict[str, Any]]]:
+    steps_file, metrics_file = paths.eval / EVAL_STEPS, paths.eval / EVAL_METRICS
+    if not steps_file.is_file():
+        return None, None
+    try:
+        steps = pd.read_parquet(steps_file)
+        result = json.loads(metrics_file.read_text()) if metrics_file.is_file() else None
+    except (OSError, ValueError) as error:
+        _warn(f"{paths.eval}: evaluation left out: {str(error).splitlines()[0]}")
+        return None, None
+    return steps, result
+
+
+def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path]:
+    """Saves every figure that `runs` have data for, and summary.md / summary.csv, into `folder`."""
+    groups = comparisons(runs)
+    configs = [group.config for group in groups]
+    colors = default_colors([group.label for group in groups])  # one color per comparison in every figure
+    written = _save(reference_figure(_distinct_styles(groups)), folder / "reference_curves")
+    curves = {g.label: [r.episodes for r in g.runs if not r.episodes.empty] for g in groups}
+    curves = {label: frames for label, frames in curves.items() if frames}
+    if curves:
+        written += _save(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
+    evaluated = {g.label: g.evaluation() for g in groups}
+    evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
+    if evaluated:
+        written += _save(pelvis_paths_figure(evaluated, colors), folder / "pelvis_paths")
+        written += _save(foot_heights_figure(evaluated, foot_heights_title(configs), colors), folder / "foot_heights")
+    table = summary_table(groups, root)
+    write_atomic(folder / "summary.csv", table.to_csv(index=False))
+    write_atomic(folder / "summary.md", summary_markdown(table))
+    return [*written, folder / "summary.md", folder / "summary.csv"]
+
+
+def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:
+    """Each different style once, by its name (by the comparison's label when two share a name)."""
+    styles: dict[str, StyleConfig] = {}
+    for group in groups:
+        style = group.config.style
+        if style not in styles.values():
+            styles[group.label if style.name in styles else style.name] = style
+    return styles
+
+
+def _save(fig: Figure, stem: Path) -> list[Path]:
+    paths = []
+    for extension in FORMATS:
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=extension, dpi=150)
+        path = stem.with_suffix(f".{extension}")
+        write_atomic(path, buffer.getvalue())
+        paths.append(path)
+    return paths
+
+
+def _warn(message: str) -> None:
+    print(f"gaitlab: warning: {message}", file=sys.stderr)

@@ -1,0 +1,230 @@
+"""Video and snapshots of an evaluation episode, through MuJoCo's offscreen renderer (Fig. 6-7).
+
+MuJoCo picks its OpenGL backend once, when it is first imported, from MUJOCO_GL. `render` sets
+MUJOCO_GL=osmesa (software rendering, no display needed) when it is unset and there is no
+display. A process that has imported MuJoCo already cannot change its backend, so there the
+rendering runs in a fresh Python process (``python -m gaitlab.render``) that gets the setting.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import gaitlab
+from gaitlab import config as config_module
+from gaitlab import errors, metrics
+from gaitlab.errors import GaitlabError
+from gaitlab.progress import Progress
+from gaitlab.runs import open_run, write_atomic
+
+VIDEO_FILE = "episode.mp4"
+SNAPSHOT_PREFIX = "left_foot_peak"
+MAX_SNAPSHOTS = 4
+FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
+
+
+def render(
+    run: Path | str,
+    seed: int = 0,
+    overrides: list[str] | tuple[str, ...] = (),
+    out: Path | str | None = None,
+) -> list[Path]:
+    """Renders one deterministic evaluation episode of a run's policy.
+
+    Writes an MP4 at the control rate (1 / 0.03 s) and PNG snapshots at the moments the left foot
+    is highest: the peaks of its MAX_SNAPSHOTS highest complete swings (gaitlab.metrics.swings),
+    or the episode's highest moment when it has none. The video leaves out floor reflections and
+    shadows, which triple the cost of a software-rendered frame; the snapshots keep them.
+
+    Args:
+        run: the run folder.
+        seed: the env's reset seed (evaluation episode `seed` of gaitlab.evaluate).
+        overrides: ``key=value`` or ``group=option`` changes to the run's config, e.g.
+            ``task.episode_steps=200`` for a shorter video.
+        out: the folder to write; RUN/render by default.
+
+    Returns:
+        The video's path, then the snapshots'.
+
+    Raises:
+        RunFolderError: no such run, or no model in it yet.
+        GaitlabError: MuJoCo found no OpenGL context, or the child process failed.
+    """
+    open_run(run)  # a missing run is reported here, before any child process starts
+    if "mujoco" in sys.modules:
+        return _render_in_child(run, seed, overrides, out)
+    os.environ.update(gl_environment())
+    return _render_here(run, seed, overrides, out)
+
+
+def gl_environment() -> dict[str, str]:
+    """MUJOCO_GL for headless rendering: osmesa on Linux with neither MUJOCO_GL nor a display set."""
+    if "MUJOCO_GL" in os.environ or os.environ.get("DISPLAY") or not sys.platform.startswith("linux"):
+        return {}
+    return {"MUJOCO_GL": "osmesa"}
+
+
+def snapshot_steps(height: np.ndarray, contact: np.ndarray, limit: int = MAX_SNAPSHOTS) -> list[int]:
+    """Step indices of the snapshots of one foot, in time order.
+
+    Args:
+        height: (n,) foot heights (m).
+        contact: (n,) foot contacts.
+        limit: at most this many.
+
+    Returns:
+        The peak step of each of the `limit` highest complete swings; without a complete swing,
+        the highest step of all (none for an empty trace).
+    """
+    height = np.asarray(height)
+    peaks = [s.start + int(np.argmax(height[s])) for s in metrics.swings(contact)]
+    if not peaks:
+        return [int(np.argmax(height))] if height.size else []
+    return sorted(sorted(peaks, key=lambda step: height[step], reverse=True)[:limit])
+
+
+# --- in this process ------------------------------------------------------------------------------
+
+
+def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None) -> list[Path]:
+    # Imports MuJoCo, so only after MUJOCO_GL is settled.
+    from gaitlab import evaluate
+
+    paths = open_run(run)
+    cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
+    policy = evaluate.load_policy(paths, cfg.train.device)
+    folder = Path(out) if out is not None else paths.render
+    folder.mkdir(parents=True, exist_ok=True)
+    env = gaitlab.make_env(cfg)
+    renderer = _open_renderer(env.model)
+    try:
+        video = folder / VIDEO_FILE
+        rows, poses = _write_video(env, policy, seed, renderer, video, fps=1.0 / cfg.sim.control_period)
+        snapshots = _write_snapshots(env, renderer, rows, poses, folder)
+    finally:
+        renderer.close()
+        env.close()
+    return [video, *snapshots]
+
+
+def _open_renderer(model) -> Any:
+    import mujoco
+
+    try:
+        return mujoco.Renderer(model, height=FRAME_HEIGHT, width=FRAME_WIDTH)
+    except Exception as error:  # the GL backends raise a variety of errors
+        backend = os.environ.get("MUJOCO_GL", "(unset: glfw)")
+        raise GaitlabError(f"MuJoCo could not open an OpenGL context (MUJOCO_GL={backend}: "
+                           f"{str(error).splitlines()[0] if str(error) else type(error).__name__}); headless, "
+                           "install OSMesa (libosmesa6) and set MUJOCO_GL=osmesa, or use MUJOCO_GL=egl") from None
+
+
+def _frame(renderer, env, shadows_and_reflections: bool) -> np.ndarray:
+    import mujoco
+
+    renderer.update_scene(env.data, env.tracking_camera())
+    for flag in (mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SHADOW):
+        renderer.scene.flags[flag] = shadows_and_reflections
+    return renderer.render()
+
+
+def _write_video(env, policy, seed: int, renderer, path: Path, fps: float) -> tuple[list[dict], list[np.ndarray]]:
+    """Streams the episode's frames into an MP4 (moved into place when complete); returns its steps rows and poses."""
+    import imageio.v2 as imageio
+
+    from gaitlab.evaluate import episode_records
+
+    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
+    rows, poses = [], []
+    progress = Progress(env.config.task.episode_steps, unit="frames")
+    writer = imageio.get_writer(partial, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=16,
+                                ffmpeg_log_level="error")
+    try:
+        for row in episode_records(env, policy, seed):
+            writer.append_data(_frame(renderer, env, shadows_and_reflections=False))
+            rows.append(row)
+            poses.append(env.data.qpos.copy())
+            progress.update(len(rows))
+    except BaseException:
+        writer.close()
+        partial.unlink(missing_ok=True)
+        raise
+    finally:
+        progress.close()
+    writer.close()
+    os.replace(partial, path)
+    return rows, poses
+
+
+def _write_snapshots(env, renderer, rows: list[dict], poses: list[np.ndarray], folder: Path) -> list[Path]:
+    import imageio.v3 as iio
+    import mujoco
+
+    for stale in folder.glob(f"{SNAPSHOT_PREFIX}_*.png"):  # from an earlier rendering
+        stale.unlink()
+    height = np.array([row["h_foot_left"] for row in rows])
+    contact = np.array([row["contact_left"] for row in rows], dtype=bool)
+    written = []
+    for step in snapshot_steps(height, contact):
+        env.data.qpos[:] = poses[step]
+        mujoco.mj_forward(env.model, env.data)
+        path = folder / f"{SNAPSHOT_PREFIX}_t{rows[step]['t']:.2f}s.png"
+        frame = _frame(renderer, env, shadows_and_reflections=True)
+        write_atomic(path, iio.imwrite("<bytes>", frame, extension=".png"))
+        written.append(path)
+    return written
+
+
+# --- in a child process ---------------------------------------------------------------------------
+
+
+def _render_in_child(run: Path | str, seed: int, overrides, out: Path | str | None) -> list[Path]:
+    request = {"run": str(run), "seed": seed, "overrides": list(overrides), "out": None if out is None else str(out)}
+    # The child imports this gaitlab even when it is not installed, only on sys.path.
+    source = str(Path(gaitlab.__file__).resolve().parents[1])
+    python_path = os.pathsep.join(filter(None, [source, os.environ.get("PYTHONPATH")]))
+    env = {**os.environ, **gl_environment(), "PYTHONPATH": python_path}
+    # stderr passes through (progress, tracebacks); stdout carries the answer as one JSON line.
+    done = subprocess.run([sys.executable, "-m", "gaitlab.render", json.dumps(request)], env=env,
+                          stdout=subprocess.PIPE, text=True)
+    answer = _last_json_line(done.stdout)
+    if done.returncode == 0 and "files" in answer:
+        return [Path(path) for path in answer["files"]]
+    if "error" in answer:
+        raise getattr(errors, answer.get("type", ""), GaitlabError)(answer["error"])
+    raise GaitlabError(f"rendering failed in a child process (exit code {done.returncode}); its messages are above")
+
+
+def _last_json_line(text: str) -> dict[str, Any]:
+    for line in reversed(text.strip().splitlines()):
+        try:
+            answer = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(answer, dict):
+            return answer
+    return {}
+
+
+def _child_main(request: str) -> int:
+    """``python -m gaitlab.render REQUEST``: renders in this fresh process and answers on stdout."""
+    args = json.loads(request)
+    os.environ.update(gl_environment())
+    try:
+        files = _render_here(args["run"], args["seed"], args["overrides"], args["out"])
+    except GaitlabError as error:
+        print(json.dumps({"error": str(error), "type": type(error).__name__}))
+        return 2
+    print(json.dumps({"files": [str(path) for path in files]}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child_main(sys.argv[1]))

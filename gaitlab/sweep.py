@@ -1,0 +1,224 @@
+"""`gaitlab sweep`: a study's folder, its jobs run through a launcher, and summary.csv.
+
+A study folder runs/<kind>-<name>-<timestamp>/ holds study.yaml (the expanded jobs), one run
+folder per job (the layout of `gaitlab train`) and summary.csv. The layout, the summary's columns
+and the launchers are described in docs/studies.md.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import threading
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+from typing import Any, Iterator, Optional
+
+import pandas as pd
+import yaml
+
+from gaitlab.config import Config
+from gaitlab.errors import ConfigError, RunFolderError
+from gaitlab.launchers import LaunchOptions, launch
+from gaitlab.progress import RECENT_EPISODES
+from gaitlab.runs import COMPLETED, RunPaths, command_line, read_csv, read_status, write_atomic
+from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, override_key, parse_request
+from gaitlab.train import Interrupted, RunFailed
+
+STUDY_FILE, SUMMARY_FILE = "study.yaml", "summary.csv"
+FINAL_EPISODES = RECENT_EPISODES  # the summary's figures are means over each run's last 64 episodes
+FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
+SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
+# Training samples/s with ppo=paper (16 envs x 256 steps, 512-512 nets), by sim option: `time/fps`
+# at the end of a 16,384-sample `gaitlab train ... train.torch_threads=1` on a 2-core machine that
+# was running another training at the same time (docs/studies.md has the commands).
+MEASURED_SAMPLES_PER_SECOND = {"paper": 319.0, "fast": 654.0}
+MEASURED_WHERE = "measured with ppo=paper on 2 cores shared with another training (docs/studies.md)"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated study command: nothing has run and nothing is on disk yet."""
+
+    request: Request
+    study: Study
+    jobs: list[Job]
+    configs: dict[str, Config]  # by job name
+
+
+def plan(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptions()) -> Plan:
+    """Parses, expands and validates `KIND=NAME [OVERRIDES] [seeds=N] [resume=DIR]`.
+
+    Raises:
+        ConfigError: an unknown study, option or key (one line), before anything is created.
+    """
+    options.validate()
+    request = parse_request(args)
+    study = load_study(request.study)
+    jobs = expand(study, request.overrides, request.seeds)
+    if options.thread_overrides():
+        for override in request.overrides:
+            if override_key(override) in ("train.threads", "train.torch_threads"):
+                raise ConfigError(f"{override}: with --launcher {options.launcher}, set threads with --threads-per-job")
+    return Plan(request, study, jobs, compose_jobs(jobs))
+
+
+def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptions()) -> Path:
+    """Runs (or, with resume=DIR, continues) a study and returns its folder.
+
+    Raises:
+        ConfigError: bad input, before anything is created.
+        Interrupted: Ctrl-C; the summary so far is written, and resume= continues the study.
+        RunFailed: some runs did not complete; the others ran, and the summary says which.
+    """
+    study_plan = plan(args, options)
+    options.check_cluster()
+    folder = _study_folder(study_plan)
+    errors: dict[str, Optional[str]] = {}
+
+    def record(job: Job, error: Optional[str]) -> None:
+        errors[job.name] = error
+        write_summary(folder, study_plan.jobs, errors)
+
+    again = _resume_command(args, folder, options)
+    try:
+        with _sigterm_as_interrupt():
+            launch(options, folder, study_plan.jobs, record)
+    except (Interrupted, KeyboardInterrupt):
+        write_summary(folder, study_plan.jobs, errors)
+        raise Interrupted(f"study interrupted; summary so far in {folder / SUMMARY_FILE}; continue with: {again}") from None
+    summary = write_summary(folder, study_plan.jobs, errors)
+    unfinished = summary[summary.state != COMPLETED]
+    if len(unfinished):
+        raise RunFailed(f"{len(unfinished)} of {len(summary)} runs did not complete ({', '.join(unfinished.run)}); "
+                        f"see {folder / SUMMARY_FILE}; retry them with: {again}")
+    return folder
+
+
+def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptions(),
+            samples_per_second: Optional[float] = None) -> str:
+    """The job list and the estimated cost of a study command, without running anything.
+
+    With resume=DIR, the samples that its runs already hold are not counted.
+    """
+    study_plan = plan(args, options)
+    study, jobs, folder = study_plan.study, study_plan.jobs, study_plan.request.resume
+    lines = [f"study {study.spec}: {study.description}",
+             f"{len(jobs)} jobs ({len(study.variants)} variants x {len(jobs) // len(study.variants)} seed(s)); "
+             f"{options.describe(len(jobs))}"]
+    samples, seconds = 0, 0.0
+    for job in jobs:
+        cfg = study_plan.configs[job.name]
+        left = _samples_left(folder / job.name, cfg.train.total_timesteps) if folder else cfg.train.total_timesteps
+        samples += left
+        seconds += left / (samples_per_second or _measured_rate(cfg))
+        lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{left:,} samples to train]")
+    lines.append(f"cost: {samples:,} samples, about {seconds / 3600:.1f} machine-hours at {_rate_text(samples_per_second)}")
+    return "\n".join(lines)
+
+
+def write_summary(folder: Path, jobs: list[Job], errors: dict[str, Optional[str]]) -> pd.DataFrame:
+    """summary.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
+    rows = [_summary_row(Path(folder) / job.name, job, errors.get(job.name)) for job in jobs]
+    summary = pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+    write_atomic(Path(folder) / SUMMARY_FILE, summary.to_csv(index=False))
+    return summary
+
+
+def read_jobs(folder: Path) -> list[Job]:
+    """The jobs stored in a study folder's study.yaml."""
+    path = Path(folder) / STUDY_FILE
+    if not path.is_file():
+        raise RunFolderError(f"{folder}: not a gaitlab study folder (no {STUDY_FILE})")
+    try:
+        return [Job.from_dict(job) for job in yaml.safe_load(path.read_text())["jobs"]]
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as error:
+        raise RunFolderError(f"{path}: not a readable study file ({type(error).__name__})") from None
+
+
+# --- internals ----------------------------------------------------------------------------------
+
+
+def _study_folder(study_plan: Plan) -> Path:
+    """The new study folder with its study.yaml, or the resume= one after checking it holds the same jobs."""
+    request, study, jobs = study_plan.request, study_plan.study, study_plan.jobs
+    if request.resume is not None:
+        _check_same_jobs(request.resume, jobs)
+        return request.resume
+    root = request.root or Path(study_plan.configs[jobs[0].name].run.root)
+    folder = root / f"{study.kind}-{study.name}-{datetime.now():%Y%m%d-%H%M%S}"
+    try:
+        folder.mkdir(parents=True)
+    except FileExistsError:
+        raise RunFolderError(f"{folder} already exists; start the study again in a second") from None
+    content = {"study": study.spec, "description": study.description, "command": command_line(),
+               "overrides": list(request.overrides), "jobs": [job.as_dict() for job in jobs]}
+    write_atomic(folder / STUDY_FILE, yaml.safe_dump(content, sort_keys=False))
+    return folder
+
+
+def _check_same_jobs(folder: Path, jobs: list[Job]) -> None:
+    stored = read_jobs(folder)
+    if stored != jobs:
+        names = {job.name for job in stored} ^ {job.name for job in jobs}
+        differ = next((a.name for a, b in zip(stored, jobs) if a != b), None)
+        what = f"jobs {', '.join(sorted(names))} differ" if names else f"job {differ} has other overrides"
+        raise RunFolderError(f"resume={folder}: {what}; repeat the command that made it "
+                             f"(its study.yaml holds the jobs)")
+
+
+def _summary_row(root: Path, job: Job, error: Optional[str]) -> dict[str, Any]:
+    run = RunPaths(root)
+    status = read_status(run)
+    state = status.get("state") or ("failed" if error else "not started")
+    return {"run": job.name, "variant": job.variant, "seed": job.seed, "state": state,
+            "samples": status.get("timesteps", 0), **_final_means(run),
+            "wall_s": round(float(status.get("wall_s", math.nan)), 1), "error": error or status.get("error", "")}
+
+
+def _final_means(run: RunPaths) -> dict[str, float]:
+    """Means of the last FINAL_EPISODES episodes; NaN without episodes."""
+    try:
+        episodes = read_csv(run.episodes).tail(FINAL_EPISODES) if run.episodes.is_file() else pd.DataFrame()
+    except RunFolderError:  # an unreadable log leaves its figures empty, not the summary unwritten
+        episodes = pd.DataFrame()
+    return {column: float(episodes[column].mean()) if column in episodes else math.nan for column in FINAL_COLUMNS}
+
+
+def _samples_left(run: Path, total: int) -> int:
+    status = read_status(RunPaths(run))
+    return 0 if status.get("state") == COMPLETED else max(0, total - int(status.get("timesteps", 0)))
+
+
+def _measured_rate(cfg: Config) -> float:
+    return MEASURED_SAMPLES_PER_SECOND.get(cfg.sim.name, MEASURED_SAMPLES_PER_SECOND["paper"])
+
+
+def _rate_text(samples_per_second: Optional[float]) -> str:
+    """Where the estimate's rate comes from."""
+    if samples_per_second:
+        return f"{samples_per_second:g} samples/s (--samples-per-second)"
+    measured = ", ".join(f"sim={sim}: {rate:g}" for sim, rate in MEASURED_SAMPLES_PER_SECOND.items())
+    return (f"{measured} samples/s, {MEASURED_WHERE}; other sims count as sim=paper; "
+            "--samples-per-second sets your own")
+
+
+def _resume_command(args: list[str] | tuple[str, ...], folder: Path, options: LaunchOptions) -> str:
+    kept = [arg for arg in args if not arg.startswith("resume=")]
+    launcher = [] if options.launcher == "local" else [f"--launcher {options.launcher}"]
+    return " ".join(["gaitlab sweep", *launcher, *kept, f"resume={folder}"])
+
+
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM stops the sweep as Ctrl-C does (a scheduler's or `kill`'s polite stop)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -1,0 +1,90 @@
+"""`gaitlab eval` on a tiny trained run: the steps log, metrics.json, overrides and model fallback."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from gaitlab import metrics, reference
+from gaitlab.cli import app
+from gaitlab.config import compose, load
+from gaitlab.errors import RunFolderError
+from gaitlab.evaluate import STEP_COLUMNS, evaluate
+from gaitlab.runs import RunPaths
+from gaitlab.train import checkpoints, train
+from tests.conftest import TINY
+
+
+def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
+    result = evaluate(tiny_run, episodes=2, overrides=["task.episode_steps=15"])
+    folder = RunPaths(tiny_run).eval
+    steps = pd.read_parquet(folder / "steps.parquet")
+    assert tuple(steps.columns) == STEP_COLUMNS
+    episode_lengths = steps.groupby("episode").size()
+    assert list(episode_lengths.index) == [0, 1]
+    assert [e["survival_steps"] for e in result["episodes"]] == list(episode_lengths)
+    first = steps[steps.episode == 0]
+    np.testing.assert_allclose(first.t, 0.03 * first.step)
+    assert first.step.tolist() == list(range(1, len(first) + 1))
+    style = load(RunPaths(tiny_run).config).style
+    expected = reference.foot_height_targets(steps.phase.to_numpy(), style)
+    np.testing.assert_allclose(metrics.feet(steps, "h_ref"), expected)
+    assert steps.contact_left.dtype == bool and (steps[["command_vx", "command_vy"]] == [0.6, 0.0]).all().all()
+    assert steps.pelvis_z.between(0.6, 1.2).all()
+    written = json.loads((folder / "metrics.json").read_text())
+    assert list(written) == ["episodes", "mean"]
+    assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])
+    # 15 steps (0.45 s) end before the 2 s warm-up: no velocity error, written as null.
+    assert written["mean"]["velocity_error"] is None and written["mean"]["clearance_target"] == 0.12
+    assert load(folder / "eval_config.yaml").task.episode_steps == 15
+
+
+def test_overrides_change_what_is_evaluated_and_out_moves_the_files(tiny_run, tmp_path):
+    out = tmp_path / "lateral"
+    result = evaluate(tiny_run, episodes=1, overrides=["command=lateral", "style=clearance_0.20",
+                                                       "task.episode_steps=5"], out=out)
+    steps = pd.read_parquet(out / "steps.parquet")
+    assert (steps[["command_vx", "command_vy"]] == [0.0, 0.3]).all().all()
+    assert result["mean"]["clearance_target"] == 0.20
+    assert not RunPaths(tiny_run).eval.exists()
+
+
+def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, capsys):
+    run = RunPaths(tiny_run)
+    run.model.unlink()
+    (run.checkpoints / "step_999999999999.zip").write_bytes(b"torn")
+    evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"])
+    assert "skipping unreadable model" in capsys.readouterr().err
+    assert (run.eval / "metrics.json").is_file()
+    for _, path in checkpoints(run):
+        path.unlink()
+    with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
+        evaluate(tiny_run, episodes=1)
+
+
+def test_training_evaluates_at_its_end(tmp_path):
+    cfg = compose([*TINY, "train.eval_episodes=2", "task.episode_steps=10", "train.total_timesteps=256",
+                   f"run.root={tmp_path}"])
+    run = train(cfg)
+    written = json.loads((run.eval / "metrics.json").read_text())
+    assert len(written["episodes"]) == 2
+
+
+def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
+    result = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval)
+    assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["eval", "runs/nowhere"], "runs/nowhere: no such run folder"),
+    (["eval", "{run}", "style=fancy"], "style=fancy: unknown option"),
+    (["eval", "{run}", "task.nope=1"], "task.nope=1: unknown key"),
+])
+def test_cli_eval_errors_are_one_line_with_exit_code_2(tiny_run, args, message):
+    result = CliRunner().invoke(app, [arg.format(run=tiny_run) for arg in args])
+    assert result.exit_code == 2
+    assert result.stderr.count("\n") == 1 and message in result.stderr and "Traceback" not in result.stderr

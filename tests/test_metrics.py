@@ -1,0 +1,115 @@
+"""Style metrics on synthetic traces whose answers are known by construction."""
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gaitlab import metrics, reference
+from gaitlab.config import StyleConfig
+
+PAPER = StyleConfig(name="paper", clearance=0.12, double_support_ratio=0.2, period=0.84)
+DT = 0.03  # s per control step
+STANDING_STEPS = 66  # t = 0.03 ... 1.98 s: the 2 s warm-up exactly
+PERIOD_STEPS = 28  # 0.84 s
+LEFT_SWING, RIGHT_SWING = range(2, 12), range(16, 26)  # airborne steps within a period
+LEFT_PEAK, RIGHT_PEAK = 0.10, 0.14  # m
+
+
+def walking_trace(periods: int) -> dict[str, np.ndarray]:
+    """2 s of standing, then `periods` periods of 28 steps: each foot swings 10 steps; 8 of 28 steps have both down."""
+    n = STANDING_STEPS + periods * PERIOD_STEPS
+    contact = np.ones((n, 2), dtype=bool)
+    height = np.zeros((n, 2))
+    for start in range(STANDING_STEPS, n, PERIOD_STEPS):
+        for foot, (swing, peak) in enumerate(((LEFT_SWING, LEFT_PEAK), (RIGHT_SWING, RIGHT_PEAK))):
+            steps = [start + k for k in swing]
+            contact[steps, foot] = False
+            height[steps, foot] = peak / 2
+            height[steps[4], foot] = peak
+    return {"t": DT * np.arange(1, n + 1), "contact": contact, "height": height}
+
+
+def steps_frame(trace: dict[str, np.ndarray], episode: int = 0, error: float = 0.0) -> pd.DataFrame:
+    """A steps DataFrame (gaitlab.evaluate's columns) of a trace, commanded 0.6 m/s forward."""
+    n = len(trace["t"])
+    frame = {"episode": episode, "step": np.arange(1, n + 1), "t": trace["t"], "phase": 0.0}
+    for foot, side in enumerate(metrics.SIDES):
+        frame[f"h_foot_{side}"] = trace["height"][:, foot]
+        frame[f"h_ref_{side}"] = trace["height"][:, foot] + error
+        frame[f"contact_{side}"] = trace["contact"][:, foot]
+        frame[f"v_foot_{side}"] = 0.0
+    return pd.DataFrame({**frame, "pelvis_x": 0.0, "pelvis_y": 0.0, "pelvis_z": 1.0, "pelvis_vx": 0.6,
+                         "pelvis_vy": 0.0, "command_vx": 0.6, "command_vy": 0.0})
+
+
+def test_swings_are_complete_airborne_runs_only():
+    #                          0  1  2  3  4  5  6  7  8
+    contact = np.array([0, 1, 0, 0, 1, 0, 1, 1, 0], dtype=bool)
+    # steps 0 (cut by the start) and 8 (cut by the end) are not complete swings
+    assert metrics.swings(contact) == [slice(2, 4), slice(5, 6)]
+    assert metrics.swings(np.ones(5, dtype=bool)) == []
+    assert metrics.swings(np.zeros(5, dtype=bool)) == []
+
+
+def test_walking_trace_gives_the_gait_it_was_built_with():
+    trace = walking_trace(periods=5)
+    contact, time, height = trace["contact"], trace["t"], trace["height"]
+    # Mean peak over both feet's swings, equally many of each.
+    assert metrics.clearance(height, contact) == pytest.approx((LEFT_PEAK + RIGHT_PEAK) / 2)
+    # Both feet down in 8 of every 28 steps after the standing warm-up (which would raise it).
+    assert metrics.double_support_fraction(contact, time) == pytest.approx(8 / 28)
+    assert contact.all(axis=1).mean() > 8 / 28
+    # Touch-downs of each foot are one period apart.
+    assert metrics.stride_period(contact, time) == pytest.approx(28 * DT)
+
+
+def test_velocity_error_is_the_mean_norm_after_the_warm_up():
+    time = DT * np.arange(1, 201)
+    command = np.array([0.6, 0.0])
+    velocity = np.where(time[:, None] > 2.0, command + [0.3, 0.4], [5.0, 5.0])
+    assert metrics.velocity_error(velocity, command, time) == pytest.approx(0.5)
+
+
+def test_imitation_rmse_over_both_feet():
+    height = np.zeros((10, 2))
+    target = np.column_stack([np.full(10, 0.02), np.full(10, -0.02)])
+    assert metrics.imitation_rmse(height, target) == pytest.approx(0.02)
+
+
+def test_following_the_reference_exactly_meets_its_clearance_and_period():
+    time = DT * np.arange(1, 201)
+    heights = reference.reference_heights(time, PAPER)
+    contact = heights == 0.0
+    # T = 28 control steps, so the peaks (a quarter period in) are sampled exactly.
+    assert metrics.clearance(heights, contact) == pytest.approx(PAPER.clearance)
+    assert metrics.stride_period(contact, time) == pytest.approx(PAPER.period)
+    assert metrics.imitation_rmse(heights, heights) == 0.0
+
+
+def test_episode_too_short_for_a_swing_gives_nan_and_json_null():
+    short = {"t": DT * np.arange(1, 21), "contact": np.ones((20, 2), dtype=bool), "height": np.zeros((20, 2))}
+    values = metrics.episode_metrics(steps_frame(short), PAPER)
+    for key in ("velocity_error", "clearance", "double_support_fraction", "stride_period"):
+        assert math.isnan(values[key]), key
+    assert values["survival_steps"] == 20
+    loaded = json.loads(metrics.to_json({"episodes": [values], "mean": values}))
+    assert loaded["mean"]["clearance"] is None and loaded["episodes"][0]["survival_steps"] == 20
+
+
+def test_summary_has_the_same_keys_per_episode_and_in_the_mean_with_targets_beside():
+    walking = steps_frame(walking_trace(periods=5), episode=0, error=0.01)
+    short = steps_frame({"t": DT * np.arange(1, 21), "contact": np.ones((20, 2), dtype=bool),
+                         "height": np.zeros((20, 2))}, episode=1)
+    result = metrics.summarize(pd.concat([walking, short]), PAPER)
+    assert [list(e) for e in result["episodes"]] == [list(metrics.METRIC_KEYS)] * 2
+    assert list(result["mean"]) == list(metrics.METRIC_KEYS)
+    mean = result["mean"]
+    assert mean["survival_steps"] == pytest.approx((len(walking) + 20) / 2)
+    # Only the walking episode has swings: the mean is its value, not dragged down by the other.
+    assert mean["clearance"] == pytest.approx((LEFT_PEAK + RIGHT_PEAK) / 2)
+    assert mean["imitation_rmse"] == pytest.approx((0.01 + 0.0) / 2)
+    assert mean["clearance_target"] == 0.12 and mean["stride_period_target"] == 0.84
+    assert mean["double_support_fraction_target"] == pytest.approx(4 * math.asin(0.2) / (2 * math.pi))

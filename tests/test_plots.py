@@ -1,0 +1,142 @@
+"""`gaitlab plot`: figures and the summary from a tiny real run and a tiny hand-made study."""
+
+import shutil
+
+import imageio.v3 as iio
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from gaitlab import plots
+from gaitlab.cli import app
+from gaitlab.config import compose, load, save
+from gaitlab.errors import RunFolderError
+from gaitlab.evaluate import evaluate
+from gaitlab.runs import RunPaths
+
+FIGURES = ("reference_curves", "learning_curves", "pelvis_paths", "foot_heights")
+EVERY_FILE = {f"{figure}.{ext}" for figure in FIGURES for ext in ("png", "pdf")} | {"summary.md", "summary.csv"}
+QUICK_EVAL = ["task.episode_steps=12"]
+
+
+def _variant(source, folder, overrides):
+    """A copy of a run whose config.yaml has `overrides` (GROUP=OPTION or KEY=VALUE) applied."""
+    run = RunPaths(shutil.copytree(source, folder))
+    save(load(run.config, overrides, allow_groups=True), run.config)
+    return run.root
+
+
+@pytest.fixture
+def tiny_study(trained_run, tmp_path):
+    """A study folder: paper style at seeds 0 and 1, higher clearance at seed 0, all evaluated."""
+    study = tmp_path / "style-clearance-20261214-120000"
+    study.mkdir()
+    (study / "study.yaml").write_text("description: tiny\n")
+    variants = {"paper-seed0": [], "paper-seed1": ["train.seed=1"], "clearance_0.20-seed0": ["style=clearance_0.20"]}
+    for name, overrides in variants.items():
+        evaluate(_variant(trained_run, study / name, overrides), episodes=1, overrides=QUICK_EVAL)
+    return study
+
+
+def test_plot_of_an_evaluated_run_writes_every_figure(tiny_run):
+    evaluate(tiny_run, episodes=2, overrides=QUICK_EVAL)
+    files = plots.plot_path(tiny_run)
+    assert {f.name for f in files} == EVERY_FILE
+    assert all(f.parent == tiny_run / "plots" and f.stat().st_size > 0 for f in files)
+    image = iio.imread(tiny_run / "plots" / "learning_curves.png")
+    assert image.shape[0] > 300 and image.shape[1] > 1000 and image.std() > 0
+    summary = pd.read_csv(tiny_run / "plots" / "summary.csv")
+    assert len(summary) == 1 and summary.eval_episodes[0] == 2 and summary.clearance_target[0] == 0.12
+
+
+def test_plot_of_a_study_groups_seeds_and_names_what_differs(tiny_study, tmp_path):
+    out = tmp_path / "figures"
+    files = plots.plot_path(tiny_study, out)
+    assert {f.name for f in files} == EVERY_FILE and {f.parent for f in files} == {out}
+    summary = pd.read_csv(out / "summary.csv")
+    assert sorted(summary.run) == ["clearance_0.20-seed0", "paper-seed0", "paper-seed1"]
+    assert dict(zip(summary.run, summary.comparison)) == {
+        "clearance_0.20-seed0": "clearance_0.20", "paper-seed0": "paper", "paper-seed1": "paper"}
+    assert set(summary.clearance_target) == {0.12, 0.20}
+    assert "| paper-seed1 | paper | 1 |" in (out / "summary.md").read_text()
+
+    runs = [plots.load_run(paths) for paths in plots.find_runs(tiny_study)]
+    groups = plots.comparisons(runs)
+    assert [(g.label, [r.seed for r in g.runs]) for g in groups] == [("clearance_0.20", [0]), ("paper", [0, 1])]
+    fig = plots.learning_curves_figure({g.label: [r.episodes for r in g.runs] for g in groups}, "t")
+    assert [line.get_label() for line in fig.axes[0].lines] == ["clearance_0.20", "paper (2 seeds)"]
+    assert "Fig. 8" in plots.foot_heights_title([g.config for g in groups])
+    fig = plots.foot_heights_figure({g.label: g.evaluation() for g in groups}, "t")
+    assert len(fig.axes) == 3  # (a), (b) and height against vertical velocity
+
+
+def test_a_folder_of_a_study_and_loose_runs_plots_each_set(tiny_study, tiny_run, tmp_path, capsys):
+    folder = tmp_path / "runs"  # holds tiny_run already
+    shutil.move(tiny_study, folder / tiny_study.name)
+    empty = RunPaths(folder / "just-started")
+    empty.root.mkdir()
+    shutil.copy(tiny_run / "config.yaml", empty.config)
+    files = plots.plot_path(folder)
+    assert {f.relative_to(folder / "plots").parts[0] for f in files} == {tiny_study.name, *EVERY_FILE - {
+        "pelvis_paths.png", "pelvis_paths.pdf", "foot_heights.png", "foot_heights.pdf"}}
+    warning = capsys.readouterr().err
+    assert warning.count("\n") == 1 and "skipping" in warning and "just-started" in warning
+
+
+def test_a_run_with_a_torn_log_and_no_evaluation_is_plotted_as_far_as_it_goes(tiny_run, tmp_path):
+    with RunPaths(tiny_run).episodes.open("a") as log:
+        log.write("99999,1.0,12")  # torn last line: a kill mid-write
+    files = plots.plot_path(tiny_run, tmp_path / "out")
+    assert {f.name for f in files} == {"reference_curves.png", "reference_curves.pdf", "learning_curves.png",
+                                       "learning_curves.pdf", "summary.md", "summary.csv"}
+
+
+def test_missing_or_empty_paths_are_one_line_errors(tmp_path):
+    with pytest.raises(RunFolderError, match="no such run or study folder"):
+        plots.plot_path(tmp_path / "nowhere")
+    with pytest.raises(RunFolderError, match="no gaitlab runs in it"):
+        plots.plot_path(tmp_path)
+    result = CliRunner().invoke(app, ["plot", str(tmp_path / "nowhere")])
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+
+
+def test_cli_plot_prints_the_folder_it_wrote(tiny_run, tmp_path):
+    result = CliRunner().invoke(app, ["plot", str(tiny_run), "--out", str(tmp_path / "figs")])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.strip() == str(tmp_path / "figs")
+
+
+def _configs(*overrides):
+    return [compose(list(o)) for o in overrides]
+
+
+def test_labels_name_the_group_option_or_the_key_that_differs():
+    assert plots.comparison_labels(_configs(["command=forward"], ["command=lateral", "train.seed=3"])) == [
+        "forward", "lateral"]
+    assert plots.comparison_labels(_configs([], ["style.clearance=0.16"])) == [
+        "style.clearance=0.12", "style.clearance=0.16"]
+    assert plots.comparison_labels(_configs([], ["train.seed=1"])) == ["paper, forward, none"] * 2
+
+
+def test_titles_follow_the_paper_figure_of_the_comparison():
+    assert "Fig. 11" in plots.learning_title(_configs(["ablation=none"], ["ablation=unnormalized"]))
+    assert "Fig. 4" in plots.learning_title(_configs(["command=forward"], ["command=lateral"]))
+    assert "Fig. 9" in plots.foot_heights_title(_configs([], ["style=double_support_0.3"]))
+    assert "Fig. 10" in plots.foot_heights_title(_configs([], ["style=period_0.72"]))
+
+
+def test_seeds_are_averaged_with_a_band_spanning_them():
+    x = np.arange(1, 101) * 100.0
+    seeds = [pd.DataFrame({"timesteps": x, "survival_steps": value}) for value in (10.0, 30.0)]
+    _, line, low, high = plots.smoothed_curve(seeds, "survival_steps")
+    np.testing.assert_allclose([line.min(), line.max(), low.min(), high.max()], [20, 20, 10, 30])
+    # One seed: the band is the spread of its raw values, the line their EMA.
+    alternating = pd.DataFrame({"timesteps": x, "survival_steps": np.tile([0.0, 40.0], 50)})
+    _, line, low, high = plots.smoothed_curve([alternating], "survival_steps")
+    assert 10 < line[-1] < 30 and low[50] == 0 and high[50] == 40
+
+
+def test_path_marks_fall_every_1_8_s():
+    time = 0.03 * np.arange(1, 201)
+    np.testing.assert_allclose(time[plots.mark_indices(time, 1.8)], [1.8, 3.6, 5.4])

@@ -1,0 +1,59 @@
+"""`gaitlab render`: a video and snapshots through MuJoCo's offscreen renderer, headless with OSMesa."""
+
+import ctypes.util
+import os
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from gaitlab import render
+from gaitlab.cli import app
+
+needs_gl = pytest.mark.skipif(
+    ctypes.util.find_library("OSMesa") is None and not os.environ.get("MUJOCO_GL") and not os.environ.get("DISPLAY"),
+    reason="no OpenGL for MuJoCo: OSMesa (libosmesa6) is not installed, and neither MUJOCO_GL nor DISPLAY is set",
+)
+
+
+@needs_gl
+def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
+    # This process has imported MuJoCo (the fixtures trained), so render runs in a child process.
+    files = render.render(tiny_run, overrides=["task.episode_steps=6"])
+    video, *snapshots = files
+    assert video == tiny_run / "render" / "episode.mp4" and video.stat().st_size > 0
+    frames = iio.imread(video)
+    assert frames.shape == (6, render.FRAME_HEIGHT, render.FRAME_WIDTH, 3) and frames.std() > 0
+    assert 1 <= len(snapshots) <= render.MAX_SNAPSHOTS
+    for snapshot in snapshots:
+        assert snapshot.name.startswith("left_foot_peak_t") and snapshot.parent == video.parent
+        assert iio.imread(snapshot).shape == (render.FRAME_HEIGHT, render.FRAME_WIDTH, 3)
+
+
+def test_cli_render_of_a_missing_run_is_one_line_with_exit_code_2():
+    result = CliRunner().invoke(app, ["render", "runs/nowhere"])
+    assert result.exit_code == 2
+    assert result.stderr.count("\n") == 1 and "runs/nowhere: no such run folder" in result.stderr
+
+
+def test_snapshots_are_the_peaks_of_the_highest_complete_swings():
+    #                     0    1    2    3    4    5    6    7    8    9   10   11
+    height = np.array([0.0, 0.1, 0.3, 0.2, 0.0, 0.1, 0.2, 0.0, 0.4, 0.5, 0.0, 0.9])
+    contact = np.array([1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0], dtype=bool)  # step 11: a swing cut by the end
+    assert render.snapshot_steps(height, contact, limit=2) == [2, 9]
+    assert render.snapshot_steps(height, contact, limit=5) == [2, 6, 9]
+    # Without a complete swing: the highest moment of all.
+    assert render.snapshot_steps(height[:2], contact[:2]) == [1]
+
+
+def test_osmesa_is_chosen_only_without_a_display_or_a_choice(monkeypatch):
+    monkeypatch.setattr(render.sys, "platform", "linux")
+    monkeypatch.delenv("MUJOCO_GL", raising=False)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    assert render.gl_environment() == {"MUJOCO_GL": "osmesa"}
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert render.gl_environment() == {}
+    monkeypatch.delenv("DISPLAY")
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    assert render.gl_environment() == {}
