@@ -23,59 +23,47 @@ from gaitlab.envs.robot import CassieLayout, build_model
 from gaitlab.vec_env import ThreadedVecEnv
 
 
+# Stage: (label, unit). Ratios: (2) and (3) to (1); (5) to (1) plus (4) per rollout.
+STAGES = {
+    "ceiling": ("(1) ceiling: bare mj_step, all threads", "samples/s"),
+    "vec_env": ("(2) gaitlab ThreadedVecEnv, random actions", "samples/s"),
+    "dummy_vec_env": ("(3a) SB3 DummyVecEnv", "samples/s"),
+    "subproc_vec_env": ("(3b) SB3 SubprocVecEnv", "samples/s"),
+    "ppo_update_s": ("(4) PPO update, one full rollout", "s"),
+    "training": ("(5) PPO training end to end", "samples/s"),
+}
+PHYSICS_STAGES = ("ceiling", "vec_env")
+
+
 @dataclass
 class BenchResult:
-    """Samples (control steps) per second of each stage, and the PPO update's seconds."""
+    """Each measured stage's median over the rounds, and its median ratio to its limit."""
 
     machine: dict
-    ceiling: float
-    vec_env: float
-    dummy_vec_env: float
-    subproc_vec_env: float
-    ppo_update_s: float
-    training: float
-    ratios: dict  # per stage: median over rounds of its ratio to its limit in that round
-
-    @property
-    def training_limit(self) -> float:
-        """Samples/s if training cost only the physics ceiling plus one update per rollout."""
-        return self.machine["rollout_samples"] / (self.machine["rollout_samples"] / self.ceiling + self.ppo_update_s)
-
-    def rows(self) -> list[tuple[str, float, float, str]]:
-        """(stage, value, ratio to its limit, unit)."""
-        r = self.ratios
-        return [
-            ("(1) ceiling: bare mj_step, all threads", self.ceiling, 1.0, "samples/s"),
-            ("(2) gaitlab ThreadedVecEnv, random actions", self.vec_env, r["vec_env"], "samples/s"),
-            ("(3a) SB3 DummyVecEnv", self.dummy_vec_env, r["dummy_vec_env"], "samples/s"),
-            ("(3b) SB3 SubprocVecEnv", self.subproc_vec_env, r["subproc_vec_env"], "samples/s"),
-            ("(4) PPO update, one full rollout", self.ppo_update_s, float("nan"), "s"),
-            ("(5) PPO training end to end", self.training, r["training"], "samples/s"),
-        ]
+    values: dict[str, float]
+    ratios: dict[str, float]
 
     def table(self) -> str:
         m = self.machine
         lines = [f"gaitlab bench: {m['cores']} cores, {m['n_envs']} envs, {m['threads']} physics threads, "
                  f"sim={m['sim']} ({m['substeps']} substeps), {m['rounds']} rounds of {m['seconds']:g} s",
                  f"{'stage':46s} {'value':>10s} {'ratio':>7s}  unit"]
-        for name, value, ratio, unit in self.rows():
-            ratio_text = "" if np.isnan(ratio) else f"{ratio:.2f}"
-            lines.append(f"{name:46s} {value:10.1f} {ratio_text:>7s}  {unit}")
-        lines.append(f"{'    limit for (5): (1) plus (4) per rollout':46s} {self.training_limit:10.1f}")
+        for key, value in self.values.items():
+            label, unit = STAGES[key]
+            ratio = f"{self.ratios[key]:.2f}" if key in self.ratios else ""
+            lines.append(f"{label:46s} {value:10.1f} {ratio:>7s}  {unit}")
         return "\n".join(lines)
 
     def json(self) -> str:
-        return json.dumps({**self.machine, "ceiling": self.ceiling, "vec_env": self.vec_env,
-                           "dummy_vec_env": self.dummy_vec_env, "subproc_vec_env": self.subproc_vec_env,
-                           "ppo_update_s": self.ppo_update_s, "training": self.training,
-                           "training_limit": self.training_limit, "ratios": self.ratios})
+        return json.dumps({**self.machine, **self.values, "ratios": self.ratios})
 
 
-def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5) -> BenchResult:
-    """Measures the five stages of issue #3 for `cfg` (n_envs, threads, sim and ppo presets).
+def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5, physics_only: bool = False) -> BenchResult:
+    """Measures the stages of issue #3 for `cfg` (n_envs, threads, sim and ppo presets).
 
     Stages (1)-(3) all do the same physics: the envs replay one seeded sequence of random actions
     from a seeded reset, and the ceiling replays the MjData states those envs passed through.
+    `physics_only` measures (1) and (2) alone.
     """
     n_envs, threads = cfg.train.n_envs, cfg.train.threads or default_threads()
     model = build_model(cfg.robot, cfg.sim)
@@ -84,27 +72,36 @@ def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5) -> BenchResult
         "ceiling": _ceiling(cfg, model, workload, threads),
         "vec_env": _vec_env_rate(ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads),
                                  workload),
-        "dummy_vec_env": _sb3_rate(cfg, "dummy", workload),
-        "subproc_vec_env": _sb3_rate(cfg, "subproc", workload),
     }
-    stages["ppo_update_s"], stages["training"] = _ppo_stages(cfg, model, n_envs, threads, seconds)
+    if not physics_only:
+        stages["dummy_vec_env"] = _sb3_rate(cfg, "dummy", workload)
+        stages["subproc_vec_env"] = _sb3_rate(cfg, "subproc", workload)
+        stages["ppo_update_s"], stages["training"] = _ppo_stages(cfg, model, n_envs, threads, seconds)
     measured: dict[str, list[float]] = {name: [] for name in stages}
     for _ in range(rounds):
         for name, measure in stages.items():
             measured[name].append(measure())
-    # This machine's speed drifts by tens of percent within a minute, so each ratio is the median of
-    # ratios measured within one round, a few seconds apart, not a ratio of medians.
-    ratios = {name: statistics.median(np.divide(measured[name], measured["ceiling"]))
-              for name in ("vec_env", "dummy_vec_env", "subproc_vec_env")}
-    rollout = cfg.ppo.n_steps * n_envs
-    limits = [rollout / (rollout / c + u) for c, u in zip(measured["ceiling"], measured["ppo_update_s"])]
-    ratios["training"] = statistics.median(np.divide(measured["training"], limits))
     machine = {"cores": default_threads(), "n_envs": n_envs, "threads": threads, "sim": cfg.sim.name,
                "substeps": cfg.sim.substeps, "rounds": rounds, "seconds": seconds,
-               "control_steps": len(workload.actions), "rollout_samples": rollout,
-               "torch": torch.__version__, "mujoco": mujoco.__version__}
-    return BenchResult(machine=machine, ratios=ratios,
-                       **{name: statistics.median(values) for name, values in measured.items()})
+               "control_steps": len(workload.actions), "rollout_samples": cfg.ppo.n_steps * n_envs,
+               "torch_threads": cfg.train.torch_threads, "torch": torch.__version__, "mujoco": mujoco.__version__}
+    return BenchResult(machine, {name: statistics.median(values) for name, values in measured.items()},
+                       _ratios(measured, machine["rollout_samples"]))
+
+
+def _ratios(measured: dict[str, list[float]], rollout: int) -> dict[str, float]:
+    """Each stage's ratio to its limit, as the median of the ratios within each round.
+
+    This machine's speed drifts by tens of percent within a minute, so a ratio is taken between
+    figures measured a few seconds apart, not between medians.
+    """
+    ceiling = np.array(measured["ceiling"])
+    ratios = {name: statistics.median(np.divide(measured[name], ceiling))
+              for name in ("vec_env", "dummy_vec_env", "subproc_vec_env") if name in measured}
+    if "training" in measured:
+        limits = rollout / (rollout / ceiling + np.array(measured["ppo_update_s"]))
+        ratios["training"] = statistics.median(np.divide(measured["training"], limits))
+    return ratios
 
 
 SEED = 0

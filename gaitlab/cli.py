@@ -226,6 +226,7 @@ def bench(
     seconds: Annotated[float, typer.Option(help="Seconds of recorded workload per stage and round.")] = 2.0,
     rounds: Annotated[int, typer.Option(help="Interleaved rounds; each figure is the median.")] = 5,
     out: Annotated[Optional[Path], typer.Option(help="Also write the JSON line to this file.")] = None,
+    physics_only: Annotated[bool, typer.Option(help="Measure only (1) the ceiling and (2) gaitlab's vec env.")] = False,
 ) -> None:
     """Measure samples/s of the physics ceiling, the vec envs, the PPO update and training.
 
@@ -237,7 +238,7 @@ def bench(
         from gaitlab.config import compose
         from gaitlab.runs import write_atomic
 
-        result = run_bench(compose(overrides or []), seconds=seconds, rounds=rounds)
+        result = run_bench(compose(overrides or []), seconds=seconds, rounds=rounds, physics_only=physics_only)
     print(result.table())
     print(result.json())
     if out is not None:

@@ -35,6 +35,8 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/std"]
 CHECKPOINTS_KEPT = 3
 ACTIVATIONS = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}
+# torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
+ADAM_KERNEL = {"fused": True}
 
 
 class Interrupted(GaitlabError):
@@ -87,7 +89,6 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
 def build_ppo(cfg: Config, venv) -> PPO:
     """SB3 PPO with the config's keyword arguments (the paper's: conf/ppo/paper.yaml)."""
     ppo = cfg.ppo
-    kwargs = ppo.policy_kwargs
     return PPO(
         "MlpPolicy",
         venv,
@@ -101,14 +102,21 @@ def build_ppo(cfg: Config, venv) -> PPO:
         ent_coef=ppo.ent_coef,
         vf_coef=ppo.vf_coef,
         max_grad_norm=ppo.max_grad_norm,
-        policy_kwargs=dict(
-            net_arch=dict(pi=list(kwargs.net_arch.pi), vf=list(kwargs.net_arch.vf)),
-            activation_fn=ACTIVATIONS[kwargs.activation_fn],
-            log_std_init=kwargs.log_std_init,
-        ),
+        policy_kwargs=policy_kwargs(cfg),
         seed=cfg.train.seed,
         device=cfg.train.device,
         verbose=0,
+    )
+
+
+def policy_kwargs(cfg: Config) -> dict[str, Any]:
+    """SB3 policy keyword arguments from the config."""
+    kwargs = cfg.ppo.policy_kwargs
+    return dict(
+        net_arch=dict(pi=list(kwargs.net_arch.pi), vf=list(kwargs.net_arch.vf)),
+        activation_fn=ACTIVATIONS[kwargs.activation_fn],
+        log_std_init=kwargs.log_std_init,
+        optimizer_kwargs=dict(eps=1e-5, **ADAM_KERNEL),  # eps: SB3's default for Adam
     )
 
 
@@ -186,7 +194,11 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
 def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int]:
     for timesteps, path in reversed(checkpoints(run)):
         try:
-            return PPO.load(path, env=venv, device=cfg.train.device), timesteps
+            model = PPO.load(path, env=venv, device=cfg.train.device)
+            # Loading restores the saved param groups; the kernel is ours to choose, not saved state.
+            for group in model.policy.optimizer.param_groups:
+                group.update(ADAM_KERNEL)
+            return model, timesteps
         except Exception as error:  # a torn or foreign file: fall back to the one before
             print(f"gaitlab: skipping unreadable checkpoint {path} ({type(error).__name__})", file=sys.stderr)
     return build_ppo(cfg, venv), 0
