@@ -31,11 +31,10 @@ STUDY_FILE, SUMMARY_FILE = "study.yaml", "summary.csv"
 FINAL_EPISODES = RECENT_EPISODES  # the summary's figures are means over each run's last 64 episodes
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
 SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
-# Training samples/s with ppo=paper (16 envs x 256 steps, 512-512 nets), by sim option: `time/fps`
-# at the end of a 16,384-sample `gaitlab train ... train.torch_threads=1` on a 2-core machine that
-# was running another training at the same time (docs/studies.md has the commands).
-MEASURED_SAMPLES_PER_SECOND = {"paper": 319.0, "fast": 654.0}
-MEASURED_WHERE = "measured with ppo=paper on 2 cores shared with another training (docs/studies.md)"
+# Training samples/s with ppo=paper (16 envs x 256 steps, 512-512 nets), by sim option: stage (5)
+# of `gaitlab bench` and `gaitlab bench sim=fast` on an idle 2-core machine (docs/performance.md).
+MEASURED_SAMPLES_PER_SECOND = {"paper": 581.0, "fast": 1153.0}
+MEASURED_WHERE = "gaitlab bench's training rate with ppo=paper on an idle 2-core machine (docs/performance.md)"
 
 
 @dataclass(frozen=True)
