@@ -1,15 +1,16 @@
-"""Progress of long work: a bar with samples/s and ETA on a terminal, a line a minute in a log file."""
+"""Progress of long work: a bar with rate and ETA redrawn on a terminal, a line a minute in a log file."""
 
 from __future__ import annotations
 
 import collections
+import shutil
 import sys
 import time
 
-from tqdm import tqdm
-
+TERMINAL_INTERVAL_S = 0.5
 LOG_INTERVAL_S = 60.0
 RECENT_EPISODES = 64
+BAR_WIDTH = 24
 
 
 class Progress:
@@ -18,25 +19,18 @@ class Progress:
     def __init__(self, total: int, start: int = 0, unit: str = "samples", stream=None):
         self.total, self.start, self.done, self.unit = total, start, start, unit
         self.stream = stream or sys.stderr
+        self._terminal = self.stream.isatty()
+        self._interval = TERMINAL_INTERVAL_S if self._terminal else LOG_INTERVAL_S
         self._survival: collections.deque[int] = collections.deque(maxlen=RECENT_EPISODES)
-        self._t0 = self._last_log = time.monotonic()
-        self._bar = None
-        if self.stream.isatty():
-            self._bar = tqdm(total=total, initial=start, unit=unit, unit_scale=True, dynamic_ncols=True,
-                             file=self.stream, smoothing=0.05)
+        self._t0 = self._last_shown = time.monotonic()
 
     def episode(self, survival_steps: int) -> None:
         self._survival.append(survival_steps)
 
     def update(self, done: int) -> None:
-        step, self.done = done - self.done, done
-        if self._bar is not None:
-            self._bar.update(step)
-            if self._survival:
-                self._bar.set_postfix_str(f"survival {self.mean_survival:.0f}", refresh=False)
-        elif time.monotonic() - self._last_log >= LOG_INTERVAL_S:
-            self._last_log = time.monotonic()
-            print(self.line(), file=self.stream, flush=True)
+        self.done = done
+        if time.monotonic() - self._last_shown >= self._interval:
+            self._show()
 
     @property
     def mean_survival(self) -> float:
@@ -46,12 +40,31 @@ class Progress:
         elapsed = time.monotonic() - self._t0
         rate = (self.done - self.start) / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
-        return (f"{self.done}/{self.total} {self.unit} ({100 * self.done / self.total:.1f}%), {rate:.1f} {self.unit}/s, "
-                f"ETA {_duration(eta)}, mean survival {self.mean_survival:.0f} steps")
+        fraction = min(1.0, self.done / self.total) if self.total else 1.0
+        text = (f"{self.done}/{self.total} {self.unit} ({100 * fraction:.1f}%), {rate:.1f} {self.unit}/s, "
+                f"ETA {_duration(eta)}")
+        if self._survival:
+            text += f", mean survival {self.mean_survival:.0f} steps"
+        if self._terminal:
+            filled = round(BAR_WIDTH * fraction)
+            text = f"[{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {text}"
+        return text
 
     def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
+        """Shows the final state; on a terminal, ends the redrawn line."""
+        if self._terminal:
+            self._show()
+            self.stream.write("\n")
+            self.stream.flush()
+
+    def _show(self) -> None:
+        self._last_shown = time.monotonic()
+        if self._terminal:
+            width = shutil.get_terminal_size(fallback=(100, 24)).columns or 100
+            self.stream.write("\r" + self.line()[: width - 1].ljust(width - 1))
+            self.stream.flush()
+        else:
+            print(self.line(), file=self.stream, flush=True)
 
 
 def _duration(seconds: float) -> str:
