@@ -14,6 +14,7 @@ class Terminal(io.StringIO):
 def test_terminal_gets_a_redrawn_bar_with_rate_and_eta(monkeypatch):
     now = [0.0]
     monkeypatch.setattr(progress.time, "monotonic", lambda: now[0])
+    monkeypatch.setenv("COLUMNS", "200")
     stream = Terminal()
     bar = Progress(1000, stream=stream)
     bar.episode(40)
