@@ -210,16 +210,16 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
     """(4) one PPO update on a full rollout buffer, and (5) end-to-end training samples/s."""
     from stable_baselines3.common.logger import Logger
 
-    from gaitlab.train import TrainingThreads, build_ppo
+    from gaitlab.train import TorchSettings, build_ppo
 
     venv = ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
     ppo = build_ppo(cfg, venv)
     ppo.set_logger(Logger(folder=None, output_formats=[]))
-    thread_switch = TrainingThreads(cfg)
-    ppo.learn(cfg.ppo.n_steps * n_envs, callback=thread_switch)  # warm-up; fills the rollout buffer
+    torch_settings = TorchSettings(cfg)
+    ppo.learn(cfg.ppo.n_steps * n_envs, callback=torch_settings)  # warm-up; fills the rollout buffer
 
     def update() -> float:
-        torch.set_num_threads(thread_switch.update)
+        torch.set_num_threads(torch_settings.update)
         start = time.perf_counter()
         ppo.train()
         return time.perf_counter() - start
@@ -228,7 +228,7 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
         rollout = cfg.ppo.n_steps * n_envs
         iterations = max(1, round(seconds * 300 / rollout))  # ~seconds at a few hundred samples/s
         start = time.perf_counter()
-        ppo.learn(iterations * rollout, callback=thread_switch, reset_num_timesteps=False)
+        ppo.learn(iterations * rollout, callback=torch_settings, reset_num_timesteps=False)
         return iterations * rollout / (time.perf_counter() - start)
 
     return update, training

@@ -156,7 +156,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         _EpisodeLogger(episodes, clock, progress),
         _Checkpointer(run, cfg.train.checkpoint_every, clock),
         _StopOnSignal(stop),
-        TrainingThreads(cfg),
+        TorchSettings(cfg),
     ])
     remaining = cfg.train.total_timesteps - model.num_timesteps
     try:
@@ -274,13 +274,21 @@ class _StopOnSignal(BaseCallback):
         return self.flag.signal_name is None
 
 
-class TrainingThreads(BaseCallback):
-    """One torch thread while collecting (a batch of 16 observations is too small to split, and the
-    physics threads need the cores), train.torch_threads for the update (measured: docs/performance.md)."""
+class TorchSettings(BaseCallback):
+    """How torch runs during training (measured: docs/performance.md).
+
+    One torch thread while collecting (a batch of 16 observations is too small to split, and the
+    physics threads need the cores), train.torch_threads for the update. Denormal floats are
+    flushed to zero: Adam's second-moment estimates of rarely used weights decay into the
+    denormal range over a long run, which made the update twice as slow.
+    """
 
     def __init__(self, cfg: Config):
         super().__init__()
         self.update = cfg.train.torch_threads or config_module.default_threads()
+
+    def _on_training_start(self) -> None:
+        torch.set_flush_denormal(True)
 
     def _on_step(self) -> bool:
         return True
