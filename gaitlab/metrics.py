@@ -163,6 +163,28 @@ def summarize(steps: pd.DataFrame, style: StyleConfig) -> dict[str, Any]:
     return {"episodes": episodes, "mean": mean}
 
 
+SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
+SUCCESS_WINDOW = 64  # finished episodes averaged, as in training's progress line
+
+
+def first_success(episodes: pd.DataFrame, threshold: float = SUCCESS_SURVIVAL_STEPS,
+                  window: int = SUCCESS_WINDOW) -> tuple[float, float]:
+    """(samples, training seconds) when the mean survival of the last `window` finished episodes
+    first reached `threshold`; NaN, NaN if it never did.
+
+    Args:
+        episodes: a run's episodes.csv (columns timesteps, wall_s, survival_steps), in log order.
+    """
+    if len(episodes) < window:
+        return math.nan, math.nan
+    mean = episodes["survival_steps"].rolling(window).mean().to_numpy()
+    reached = np.flatnonzero(mean >= threshold)
+    if not reached.size:
+        return math.nan, math.nan
+    row = episodes.iloc[reached[0]]
+    return float(row["timesteps"]), float(row["wall_s"])
+
+
 def to_json(result: Any) -> str:
     """Metrics as JSON text, NaN written as null (JSON has no NaN)."""
     return json.dumps(_finite_or_none(result), indent=2) + "\n"

@@ -33,7 +33,7 @@ MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
 FOOT_WINDOW_S = 3.0  # s of foot heights shown, from the end of the warm-up when the episode lasts
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
 GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
-SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
+SUCCESS_SURVIVAL_STEPS = metrics.SUCCESS_SURVIVAL_STEPS
 LEFT, RIGHT = "tab:blue", "tab:red"
 # (episodes.csv column, axis label) of the learning curves (Fig. 4, 11).
 LEARNING_CURVES = (
@@ -359,7 +359,8 @@ def foot_heights_title(configs: Sequence[Config]) -> str:
 
 # --- summary table --------------------------------------------------------------------------------
 
-SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "eval_episodes", *metrics.METRIC_KEYS)
+SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
+                   "hours_to_300", "eval_episodes", *metrics.METRIC_KEYS)
 
 
 def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
@@ -370,12 +371,16 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
         for run in group.runs:
             # The targets come from the config, so they show before any evaluation.
             mean = {**metrics.style_targets(run.config.style), **(run.metrics or {}).get("mean", {})}
+            samples_to_success, seconds_to_success = metrics.first_success(run.episodes)
             rows.append({
                 "run": _relative(run.paths.root, root),
                 "comparison": group.label,
                 "seed": run.seed,
                 "state": run.state,
                 "samples": run.samples,
+                "train_hours": run.episodes["wall_s"].max() / 3600 if len(run.episodes) else None,
+                "samples_to_300": samples_to_success,
+                "hours_to_300": seconds_to_success / 3600,
                 "eval_episodes": len(run.metrics["episodes"]) if run.metrics else None,
                 **{key: mean.get(key) for key in metrics.METRIC_KEYS},
             })
@@ -394,7 +399,10 @@ def summary_markdown(table: pd.DataFrame) -> str:
     lines = ["# Style metrics (means over evaluation episodes)", "",
              "| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.astype(object).itertuples(index=False)]
-    lines += ["", "Units: velocity_error (m/s, after the first 2 s), clearance (m, mean peak foot height per "
+    lines += ["", "train_hours: training wall-clock until the last logged episode; samples_to_300 and hours_to_300: "
+              f"when the mean survival of the last {metrics.SUCCESS_WINDOW} episodes first reached "
+              f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark).",
+              "", "Units: velocity_error (m/s, after the first 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
               "stride_period (s, between touch-downs of a foot), imitation_rmse (m, foot height vs. "
               "reference). Each *_target is what the style asks for: h − Δh, 4 asin(Δh/h) / 2π, T."]

@@ -113,3 +113,19 @@ def test_summary_has_the_same_keys_per_episode_and_in_the_mean_with_targets_besi
     assert mean["imitation_rmse"] == pytest.approx((0.01 + 0.0) / 2)
     assert mean["clearance_target"] == 0.12 and mean["stride_period_target"] == 0.84
     assert mean["double_support_fraction_target"] == pytest.approx(4 * math.asin(0.2) / (2 * math.pi))
+
+
+def test_first_success_is_when_the_rolling_mean_survival_reaches_300():
+    import pandas as pd
+
+    from gaitlab.metrics import first_success
+
+    # 64 episodes of 100 steps, then episodes of 600: the mean of the last 64 reaches 300 once
+    # 64 * 300 = 19200 steps are in the window, i.e. (19200 - 6400) / 500 = 25.6 -> 26 long episodes.
+    survival = [100] * 64 + [600] * 40
+    episodes = pd.DataFrame({"survival_steps": survival, "timesteps": np.arange(104) * 1000,
+                             "wall_s": np.arange(104) * 10.0})
+    samples, seconds = first_success(episodes)
+    assert (samples, seconds) == (89_000.0, 890.0)  # row 64 + 26 - 1 = 89
+    assert all(np.isnan(first_success(episodes.iloc[:80])))
+    assert all(np.isnan(first_success(episodes.iloc[:10])))
