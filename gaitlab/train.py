@@ -57,7 +57,6 @@ def train(cfg: Config) -> RunPaths:
     run = create_run_folder(Path(cfg.run.root), name)
     config_module.save(cfg, run.config)
     write_atomic(run.root / "command.txt", command_line() + "\n")
-    write_status(run, RUNNING, timesteps=0, total_timesteps=cfg.train.total_timesteps, wall_s=0.0)
     model = build_ppo(cfg, venv)
     return _learn(cfg, run, model, wall_offset=0.0)
 
@@ -159,6 +158,8 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         TorchSettings(cfg),
     ])
     remaining = cfg.train.total_timesteps - model.num_timesteps
+    write_status(run, RUNNING, timesteps=model.num_timesteps, total_timesteps=cfg.train.total_timesteps,
+                 wall_s=clock.now())
     try:
         with stop.installed():
             model.learn(remaining, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0,
