@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import socket
 import sys
 import tempfile
 import time
@@ -125,8 +126,30 @@ def write_atomic(path: Path, content: str | bytes) -> None:
 def write_status(run: RunPaths, state: str, **fields: Any) -> None:
     """status.json: the state (running/completed/failed/interrupted) and progress figures."""
     kept = {k: v for k, v in read_status(run).items() if k not in TRANSIENT_STATUS}
-    status = {**kept, **fields, "state": state, "updated": time.time(), "pid": os.getpid()}
+    status = {**kept, **fields, "state": state, "updated": time.time(), "pid": os.getpid(),
+              "host": socket.gethostname()}
     write_atomic(run.status, json.dumps(status, indent=2) + "\n")
+
+
+def being_trained(run: RunPaths) -> bool:
+    """Whether a live process on this machine says it is training the run.
+
+    A run copied from another machine (or committed while training) names a process id that means
+    nothing here, so only this host's processes count.
+    """
+    status = read_status(run)
+    pid = status.get("pid")
+    if status.get("state") != RUNNING or status.get("host") != socket.gethostname():
+        return False
+    if not isinstance(pid, int) or pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, but another user's
+        return True
+    return True
 
 
 def read_status(run: RunPaths) -> dict[str, Any]:

@@ -23,7 +23,7 @@ from gaitlab.config import Config
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, command_line,
-                          create_run_folder, new_run_name, open_run, read_status, truncate_csv,
+                          being_trained, create_run_folder, new_run_name, open_run, read_status, truncate_csv,
                           write_atomic, write_status)
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
@@ -70,7 +70,7 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     run = open_run(path)
     cfg = config_module.load(run.config, overrides)
     status = read_status(run)
-    if status.get("state") == RUNNING and _pid_alive(status.get("pid")):
+    if being_trained(run):
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
     model, timesteps = _load_latest_checkpoint(run, cfg, venv)
@@ -216,18 +216,6 @@ def _save_checkpoint(run: RunPaths, model: PPO, clock: "_Clock") -> None:
 
 def _non_default_sim(cfg: Config) -> list[str]:
     return [] if cfg.sim.name == "paper" else [f"sim_{cfg.sim.name}"]
-
-
-def _pid_alive(pid: Any) -> bool:
-    import os
-
-    if not isinstance(pid, int) or pid == os.getpid():
-        return False
-    try:
-        os.kill(pid, 0)
-    except (ProcessLookupError, PermissionError):
-        return False
-    return True
 
 
 class _Clock:

@@ -71,3 +71,26 @@ def test_status_is_merged_and_transient_fields_dropped(tmp_path):
     assert status["state"] == "running" and status["timesteps"] == 5 and "signal" not in status
     run.status.write_text("{torn")
     assert runs.read_status(run) == {}
+
+
+def test_only_a_live_process_on_this_host_counts_as_training(tmp_path):
+    import os
+    import socket
+    import subprocess
+
+    run = runs.RunPaths(tmp_path)
+    child = subprocess.Popen(["sleep", "30"])
+    try:
+        runs.write_atomic(run.status, f'{{"state": "running", "pid": {child.pid}, "host": "{socket.gethostname()}"}}')
+        assert runs.being_trained(run)
+        runs.write_atomic(run.status, f'{{"state": "running", "pid": {child.pid}, "host": "elsewhere"}}')
+        assert not runs.being_trained(run)
+        runs.write_atomic(run.status, f'{{"state": "interrupted", "pid": {child.pid}, "host": "{socket.gethostname()}"}}')
+        assert not runs.being_trained(run)
+    finally:
+        child.kill()
+        child.wait()
+    runs.write_atomic(run.status, f'{{"state": "running", "pid": {child.pid}, "host": "{socket.gethostname()}"}}')
+    assert not runs.being_trained(run)
+    runs.write_status(run, runs.RUNNING)
+    assert runs.read_status(run)["pid"] == os.getpid() and not runs.being_trained(run)
