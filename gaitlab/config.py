@@ -87,6 +87,7 @@ class PPOConfig:
     ent_coef: float = MISSING
     vf_coef: float = MISSING
     max_grad_norm: float = MISSING
+    desired_kl: Optional[float] = None  # None: constant learning_rate (the paper)
     policy_kwargs: PolicyKwargs = MISSING
 
 
@@ -282,6 +283,8 @@ def validate(cfg: Config) -> None:
     for key in ("n_steps", "batch_size", "n_epochs"):
         value = getattr(cfg.ppo, key)
         _require(value > 0, f"ppo.{key}", value, "must be a positive integer")
+    _require(cfg.ppo.desired_kl is None or cfg.ppo.desired_kl > 0, "ppo.desired_kl", cfg.ppo.desired_kl,
+             "must be > 0, or null for the paper's constant learning rate")
     _require(
         cfg.ppo.policy_kwargs.activation_fn in ACTIVATIONS,
         "ppo.policy_kwargs.activation_fn",

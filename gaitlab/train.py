@@ -94,7 +94,7 @@ def build_ppo(cfg: Config, venv) -> PPO:
         n_steps=ppo.n_steps,
         batch_size=ppo.batch_size,
         n_epochs=ppo.n_epochs,
-        learning_rate=ppo.learning_rate,
+        learning_rate=KLAdaptiveRate(ppo.learning_rate) if ppo.desired_kl else ppo.learning_rate,
         gamma=ppo.gamma,
         gae_lambda=ppo.gae_lambda,
         clip_range=ppo.clip_range,
@@ -156,6 +156,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         _Checkpointer(run, cfg.train.checkpoint_every, clock),
         _StopOnSignal(stop),
         TorchSettings(cfg),
+        *([KLAdaptiveLearningRate(cfg.ppo.desired_kl)] if cfg.ppo.desired_kl else []),
     ])
     remaining = cfg.train.total_timesteps - model.num_timesteps
     write_status(run, RUNNING, timesteps=model.num_timesteps, total_timesteps=cfg.train.total_timesteps,
@@ -287,6 +288,46 @@ class TorchSettings(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         torch.set_num_threads(self.update)
+
+
+class KLAdaptiveRate:
+    """A learning rate (an SB3 schedule) that `KLAdaptiveLearningRate` changes between updates.
+
+    It is the model's `learning_rate`, so checkpoints keep its current value.
+    """
+
+    def __init__(self, value: float):
+        self.value = value
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.value
+
+
+class KLAdaptiveLearningRate(BaseCallback):
+    """rsl_rl's KL-adaptive step size, applied once per update (`ppo.desired_kl`, off in the paper).
+
+    After each update, the learning rate shrinks by 1.5x when the update's mean approx_kl exceeded
+    twice `desired_kl` and grows by 1.5x when it stayed under half of it, within [1e-5, 1e-2].
+    """
+
+    FACTOR, BOUNDS = 1.5, (1e-5, 1e-2)
+
+    def __init__(self, desired_kl: float):
+        super().__init__()
+        self.desired_kl = desired_kl
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        kl = self.model.logger.name_to_value.get("train/approx_kl")
+        rate = self.model.learning_rate
+        if kl is None or not isinstance(rate, KLAdaptiveRate):
+            return
+        if kl > 2 * self.desired_kl:
+            rate.value = max(self.BOUNDS[0], rate.value / self.FACTOR)
+        elif kl < self.desired_kl / 2:
+            rate.value = min(self.BOUNDS[1], rate.value * self.FACTOR)
 
 
 class _EpisodeLogger(BaseCallback):

@@ -141,3 +141,24 @@ def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, args, frag
     assert process.returncode == 2
     assert stderr.count("\n") == 1 and fragment in stderr and "Traceback" not in stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_kl_adaptive_learning_rate_option_follows_the_updates_kl(tiny_overrides):
+    cfg = compose([*tiny_overrides, "train.total_timesteps=2048", "ppo.desired_kl=0.0001", "run.name=kl"])
+    assert compose([]).ppo.desired_kl is None  # the paper's constant learning rate by default
+    run = train(cfg)
+    progress = runs.read_csv(run.progress).dropna(subset=["train/approx_kl"])
+    rates = progress["train/learning_rate"].to_numpy()
+    kls = progress["train/approx_kl"].to_numpy()
+    # Each logged rate is the one the update used; it follows the previous update's KL.
+    for previous_kl, before, after in zip(kls[:-1], rates[:-1], rates[1:]):
+        if previous_kl > 2e-4:
+            assert after == pytest.approx(max(1e-5, before / 1.5))
+        elif previous_kl < 5e-5:
+            assert after == pytest.approx(min(1e-2, before * 1.5))
+    assert rates[-1] < rates[0]
+    from stable_baselines3 import PPO
+
+    # SB3 logs an update's figures with the next rollout, so the last update is not in progress.csv:
+    # it ran (and the model keeps) the rate that followed the last logged KL.
+    assert PPO.load(run.model).learning_rate.value == pytest.approx(rates[-1] / 1.5 if kls[-1] > 2e-4 else rates[-1])

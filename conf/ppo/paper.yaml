@@ -11,6 +11,9 @@ clip_range: 0.2
 ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
+# Not an SB3 argument, and off in the paper: when set, the learning rate adapts after each update
+# so that the update's mean approx_kl stays near it (docs/results.md, "PPO's step size").
+desired_kl: null
 policy_kwargs:
   net_arch:
     pi: [512, 512]

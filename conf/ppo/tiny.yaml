@@ -10,6 +10,7 @@ clip_range: 0.2
 ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
+desired_kl: null
 policy_kwargs:
   net_arch:
     pi: [32, 32]
