@@ -19,7 +19,7 @@ from stable_baselines3.common.logger import KVWriter, Logger
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab.config import Config
+from gaitlab.config import Config, PPOConfig
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, command_line,
@@ -94,7 +94,7 @@ def build_ppo(cfg: Config, venv) -> PPO:
         n_steps=ppo.n_steps,
         batch_size=ppo.batch_size,
         n_epochs=ppo.n_epochs,
-        learning_rate=KLAdaptiveRate(ppo.learning_rate) if ppo.desired_kl else ppo.learning_rate,
+        learning_rate=learning_rate(ppo),
         gamma=ppo.gamma,
         gae_lambda=ppo.gae_lambda,
         clip_range=ppo.clip_range,
@@ -200,6 +200,11 @@ def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int]
             # Loading restores the saved param groups; the kernel is ours to choose, not saved state.
             for group in model.policy.optimizer.param_groups:
                 group.update(ADAM_KERNEL)
+            # The config decides the rate (a resume may switch ppo.desired_kl on or off); an adapted
+            # rate that the config still asks for keeps its current value.
+            if not (cfg.ppo.desired_kl and isinstance(model.learning_rate, KLAdaptiveRate)):
+                model.learning_rate = learning_rate(cfg.ppo)
+                model._setup_lr_schedule()
             return model, timesteps
         except Exception as error:  # a torn or foreign file: fall back to the one before
             print(f"gaitlab: skipping unreadable checkpoint {path} ({type(error).__name__})", file=sys.stderr)
@@ -288,6 +293,11 @@ class TorchSettings(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         torch.set_num_threads(self.update)
+
+
+def learning_rate(ppo: PPOConfig) -> "float | KLAdaptiveRate":
+    """The paper's constant rate, or one that follows each update's KL when `ppo.desired_kl` is set."""
+    return KLAdaptiveRate(ppo.learning_rate) if ppo.desired_kl else ppo.learning_rate
 
 
 class KLAdaptiveRate:

@@ -162,3 +162,18 @@ def test_kl_adaptive_learning_rate_option_follows_the_updates_kl(tiny_overrides)
     # SB3 logs an update's figures with the next rollout, so the last update is not in progress.csv:
     # it ran (and the model keeps) the rate that followed the last logged KL.
     assert PPO.load(run.model).learning_rate.value == pytest.approx(rates[-1] / 1.5 if kls[-1] > 2e-4 else rates[-1])
+
+
+def test_resume_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_rate(tiny_overrides):
+    from stable_baselines3 import PPO
+
+    from gaitlab.train import KLAdaptiveRate
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "run.name=switch"]))
+    assert PPO.load(run.model).learning_rate == pytest.approx(3e-4)
+    resume(run.root, ["train.total_timesteps=2048", "ppo.desired_kl=0.0001"])
+    rates = runs.read_csv(run.progress).dropna(subset=["train/approx_kl"])
+    resumed = rates[rates["time/total_timesteps"] > 1024]["train/learning_rate"].to_numpy()
+    assert isinstance(PPO.load(run.model).learning_rate, KLAdaptiveRate)
+    assert resumed.min() < 3e-4  # the tiny nets' KL is far above 1e-4, so the rate shrank
+    assert load(run.config).ppo.desired_kl == pytest.approx(1e-4)
