@@ -41,6 +41,14 @@ LEARNING_CURVES = (
     ("performance", "performance reward $r^{P}$"),
     ("survival_steps", "survival steps per episode"),
 )
+# (progress.csv column, axis label, log scale) of the PPO statistics figure: whether updates stay small.
+PPO_STATISTICS = (
+    ("train/approx_kl", "approx. KL of an update", True),
+    ("train/clip_fraction", "clipped share of samples", False),
+    ("train/std", "policy std (mean over actions)", True),
+    ("train/learning_rate", "learning rate", True),
+)
+PROGRESS_SAMPLES = "time/total_timesteps"
 # Config keys that do not make two runs different experiments (the seed makes them repeats).
 NOT_COMPARED = frozenset({
     "train.seed", "train.total_timesteps", "train.threads", "train.torch_threads", "train.device",
@@ -57,6 +65,7 @@ class RunData:
     state: str  # status.json's state; "" when it has none
     samples: Optional[int]  # timesteps trained so far
     episodes: pd.DataFrame  # episodes.csv; empty when nothing is logged yet
+    progress: pd.DataFrame  # progress.csv (SB3's statistics per update), samples as "timesteps"; may be empty
     steps: Optional[pd.DataFrame]  # eval/steps.parquet; None when not evaluated
     metrics: Optional[dict[str, Any]]  # eval/metrics.json
 
@@ -123,27 +132,52 @@ def learning_curves_figure(
     Each line is the EMA of the per-episode values (mean over the seeds' EMAs with several seeds);
     its band spans the middle half of the raw values near it (one seed) or the seeds' EMAs (several).
     """
-    fig = Figure(figsize=(13.0, 4.0), layout="constrained")
-    axes = fig.subplots(1, len(LEARNING_CURVES))
+    fig = _curves_figure(curves, [(column, label, False) for column, label in LEARNING_CURVES], title, colors)
+    axes = fig.axes
+    axes[-1].axhline(SUCCESS_SURVIVAL_STEPS, color="0.4", ls=":", lw=1, label=f"{SUCCESS_SURVIVAL_STEPS} steps (9 s)")
+    _legend(fig, axes[-1])
+    return fig
+
+
+def ppo_statistics_figure(
+    curves: Mapping[str, Sequence[pd.DataFrame]], title: str, colors: Optional[Mapping[str, str]] = None
+) -> Figure:
+    """PPO's own statistics per update (progress.csv): approx. KL, clipped share, policy std, learning rate.
+
+    Same arguments and smoothing as `learning_curves_figure`, over progress.csv rows with the
+    samples in a `timesteps` column. Large KL and clipped shares mean updates far outside PPO's
+    trust region, the usual sign of an unstable run.
+    """
+    fig = _curves_figure(curves, PPO_STATISTICS, title, colors)
+    _legend(fig, fig.axes[-1])
+    return fig
+
+
+def _curves_figure(curves: Mapping[str, Sequence[pd.DataFrame]], panels: Sequence[tuple[str, str, bool]], title: str,
+                   colors: Optional[Mapping[str, str]]) -> Figure:
+    fig = Figure(figsize=(4.3 * len(panels), 4.0), layout="constrained")
+    axes = fig.subplots(1, len(panels))
     colors = colors or default_colors(curves)
     for label, frames in curves.items():
-        color = colors[label]
-        for ax, (column, _) in zip(axes, LEARNING_CURVES):
-            x, line, low, high = smoothed_curve(frames, column)
-            ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
-            ax.plot(x, line, color=color, label=_with_seeds(label, len(frames)))
-    for ax, (_, ylabel) in zip(axes, LEARNING_CURVES):
+        for ax, (column, _, _) in zip(axes, panels):
+            x, line, low, high = smoothed_curve([f for f in frames if column in f], column)
+            ax.fill_between(x, low, high, color=colors[label], alpha=0.2, lw=0)
+            ax.plot(x, line, color=colors[label], label=_with_seeds(label, len(frames)))
+    for ax, (_, ylabel, log) in zip(axes, panels):
         ax.set_xlabel("samples")
         ax.set_ylabel(ylabel)
+        ax.set_yscale("log" if log else "linear")
         ax.xaxis.set_major_formatter(EngFormatter())
         ax.grid(alpha=0.3)
-    axes[-1].axhline(SUCCESS_SURVIVAL_STEPS, color="0.4", ls=":", lw=1, label=f"{SUCCESS_SURVIVAL_STEPS} steps (9 s)")
-    handles, labels = axes[-1].get_legend_handles_labels()
+    fig.suptitle(title)
+    return fig
+
+
+def _legend(fig: Figure, ax) -> None:
+    handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize="small",
                title="lines: EMA; bands: middle half of the raw values (1 seed) or range over seeds",
                title_fontsize="small")
-    fig.suptitle(title)
-    return fig
 
 
 def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[Mapping[str, str]] = None) -> Figure:
@@ -495,12 +529,13 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
         _warn(f"skipping {paths.root}: {error}")
         return None
     episodes = _read_episodes(paths)
+    progress = _read_progress(paths)
     steps, result = _read_evaluation(paths)
     if episodes.empty and steps is None:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
     status = read_status(paths)
-    return RunData(paths, cfg, str(status.get("state", "")), status.get("timesteps"), episodes, steps, result)
+    return RunData(paths, cfg, str(status.get("state", "")), status.get("timesteps"), episodes, progress, steps, result)
 
 
 def _read_episodes(paths: RunPaths) -> pd.DataFrame:
@@ -517,6 +552,19 @@ def _read_episodes(paths: RunPaths) -> pd.DataFrame:
         _warn(f"{paths.episodes}: learning curves left out: it lacks columns {missing}")
         return pd.DataFrame()
     return frame
+
+
+def _read_progress(paths: RunPaths) -> pd.DataFrame:
+    if not paths.progress.is_file():
+        return pd.DataFrame()
+    try:
+        frame = read_csv(paths.progress)
+    except GaitlabError as error:
+        _warn(f"{paths.root}: PPO statistics left out: {error}")
+        return pd.DataFrame()
+    if PROGRESS_SAMPLES not in frame:
+        return pd.DataFrame()
+    return frame.rename(columns={PROGRESS_SAMPLES: "timesteps"})
 
 
 def _read_evaluation(paths: RunPaths) -> tuple[Optional[pd.DataFrame], Optional[dict[str, Any]]]:
@@ -542,6 +590,12 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     curves = {label: frames for label, frames in curves.items() if frames}
     if curves:
         written += _save(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
+    statistics = {g.label: [r.progress for r in g.runs if any(c in r.progress for c, _, _ in PPO_STATISTICS)]
+                  for g in groups}
+    statistics = {label: frames for label, frames in statistics.items() if frames}
+    if statistics:
+        written += _save(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
+                         folder / "ppo_statistics")
     evaluated = {g.label: g.evaluation() for g in groups}
     evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
     if evaluated:

@@ -15,7 +15,7 @@ from gaitlab.errors import RunFolderError
 from gaitlab.evaluate import evaluate
 from gaitlab.runs import RunPaths
 
-FIGURES = ("reference_curves", "learning_curves", "pelvis_paths", "foot_heights")
+FIGURES = ("reference_curves", "learning_curves", "ppo_statistics", "pelvis_paths", "foot_heights")
 EVERY_FILE = {f"{figure}.{ext}" for figure in FIGURES for ext in ("png", "pdf")} | {"summary.md", "summary.csv"}
 QUICK_EVAL = ["task.episode_steps=12"]
 
@@ -88,8 +88,8 @@ def test_a_run_with_a_torn_log_and_no_evaluation_is_plotted_as_far_as_it_goes(ti
     with RunPaths(tiny_run).episodes.open("a") as log:
         log.write("99999,1.0,12")  # torn last line: a kill mid-write
     files = plots.plot_path(tiny_run, tmp_path / "out")
-    assert {f.name for f in files} == {"reference_curves.png", "reference_curves.pdf", "learning_curves.png",
-                                       "learning_curves.pdf", "summary.md", "summary.csv"}
+    assert {f.name for f in files} == EVERY_FILE - {"pelvis_paths.png", "pelvis_paths.pdf", "foot_heights.png",
+                                                    "foot_heights.pdf"}
 
 
 def test_missing_or_empty_paths_are_one_line_errors(tmp_path):
@@ -140,3 +140,15 @@ def test_seeds_are_averaged_with_a_band_spanning_them():
 def test_path_marks_fall_every_1_8_s():
     time = 0.03 * np.arange(1, 201)
     np.testing.assert_allclose(time[plots.mark_indices(time, 1.8)], [1.8, 3.6, 5.4])
+
+
+def test_ppo_statistics_follow_progress_csv_per_update():
+    updates = pd.DataFrame({"timesteps": np.arange(1, 201) * 4096.0, "train/approx_kl": np.full(200, 0.5),
+                            "train/clip_fraction": np.linspace(0.1, 0.8, 200), "train/std": np.full(200, 0.07),
+                            "train/learning_rate": np.full(200, 3e-4)})
+    fig = plots.ppo_statistics_figure({"paper": [updates]}, "t")
+    kl, clipped, std, rate = (ax.get_lines()[0].get_ydata() for ax in fig.axes)
+    np.testing.assert_allclose(kl, 0.5)
+    np.testing.assert_allclose(std, 0.07)
+    assert clipped[0] < 0.2 and clipped[-1] > 0.7 and np.all(np.diff(clipped) > 0)
+    assert [ax.get_yscale() for ax in fig.axes] == ["log", "linear", "log", "log"]
