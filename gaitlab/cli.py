@@ -68,14 +68,21 @@ def train(overrides: Overrides = None) -> None:
     """Train one PPO policy; the run folder goes to runs/<name>/.
 
     resume=RUN continues an interrupted run from its last checkpoint (KEY=VALUE overrides such as
-    train.total_timesteps=... still apply).
+    train.total_timesteps=... still apply). resume=RUN/checkpoints/step_N.zip starts a new run
+    (run.name=..., default RUN-from-N) from that checkpoint with the overrides, e.g.
+    ppo.desired_kl=0.01, and leaves RUN as it was.
     """
     with _reported_errors():
         from gaitlab import train as training
         from gaitlab.config import compose
 
         resume, rest = _split_resume(overrides or [])
-        run = training.resume(resume, rest) if resume else training.train(compose(rest))
+        if resume is None:
+            run = training.train(compose(rest))
+        elif Path(resume).suffix == ".zip":
+            run = training.branch(resume, rest)
+        else:
+            run = training.resume(resume, rest)
     print(run.root)
 
 

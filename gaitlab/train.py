@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 import numpy as np
+import pandas as pd
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
@@ -23,7 +24,7 @@ from gaitlab.config import Config, PPOConfig
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, command_line,
-                          being_trained, create_run_folder, new_run_name, open_run, read_status, truncate_csv,
+                          being_trained, create_run_folder, new_run_name, open_run, read_csv, read_status, truncate_csv,
                           write_atomic, write_status)
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
@@ -83,6 +84,49 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     truncate_csv(run.progress, "time/total_timesteps", timesteps)
     wall_offset = float(status.get("checkpoint_wall_s", 0.0)) if timesteps else 0.0
     return _learn(cfg, run, model, wall_offset)
+
+
+def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
+    """Starts a new run from another run's checkpoint, with `overrides`, and trains it on like `resume`.
+
+    The new run (`run.name`, default "<source>-from-<timesteps>", under `run.root`) starts with the
+    source's config and the overrides, the source's logs up to the checkpoint and a copy of the
+    checkpoint, so its curves hold the whole history. The source run is only read.
+    """
+    checkpoint = Path(checkpoint)
+    timesteps = _checkpoint_timesteps(checkpoint)
+    source = open_run(checkpoint.parent.parent)
+    source_name = config_module.load(source.config).run.name
+    cfg = config_module.load(source.config, overrides)
+    if cfg.run.name == source_name:
+        cfg.run.name = f"{source.root.name}-from-{timesteps}"
+    run = create_run_folder(Path(cfg.run.root), cfg.run.name)
+    config_module.save(cfg, run.config)
+    write_atomic(run.root / "command.txt", command_line() + "\n")
+    episodes = _rows_until(source.episodes, "timesteps", timesteps)
+    write_atomic(run.episodes, episodes.to_csv(index=False))
+    write_atomic(run.progress, _rows_until(source.progress, "time/total_timesteps", timesteps).to_csv(index=False))
+    run.checkpoints.mkdir()
+    write_atomic(checkpoint_path(run, timesteps), checkpoint.read_bytes())
+    wall_s = float(episodes["wall_s"].max()) if len(episodes) else 0.0  # the source's clock at the checkpoint
+    write_status(run, INTERRUPTED, timesteps=timesteps, total_timesteps=cfg.train.total_timesteps, wall_s=wall_s,
+                 checkpoint_wall_s=wall_s, checkpoint_timesteps=timesteps, branched_from=str(checkpoint))
+    return resume(run.root)
+
+
+def _checkpoint_timesteps(checkpoint: Path) -> int:
+    try:
+        timesteps = int(checkpoint.stem.split("_")[1])
+    except (IndexError, ValueError):
+        timesteps = -1
+    if not checkpoint.is_file() or checkpoint.parent.name != "checkpoints" or timesteps < 0:
+        raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
+    return timesteps
+
+
+def _rows_until(path: Path, column: str, limit: int) -> pd.DataFrame:
+    frame = read_csv(path) if path.is_file() else pd.DataFrame()
+    return frame[frame[column] <= limit] if column in frame else frame
 
 
 def build_ppo(cfg: Config, venv) -> PPO:

@@ -134,6 +134,7 @@ def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
     (["style.double_support_ratio=1.2"], "style.double_support_ratio=1.2: must be in [0, 1)"),
     (["style.period=-1"], "style.period=-1.0: must be > 0"),
     (["resume=nowhere"], "nowhere: no such run folder"),
+    (["resume=nowhere/checkpoints/step_000000000512.zip"], "not a checkpoint"),
 ])
 def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, args, fragment):
     process = _gaitlab("train", *args, f"run.root={tmp_path / 'runs'}", cwd=tmp_path)
@@ -177,3 +178,32 @@ def test_resume_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_rat
     assert isinstance(PPO.load(run.model).learning_rate, KLAdaptiveRate)
     assert resumed.min() < 3e-4  # the tiny nets' KL is far above 1e-4, so the rate shrank
     assert load(run.config).ppo.desired_kl == pytest.approx(1e-4)
+
+
+def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it_was(tiny_overrides):
+    from gaitlab.train import branch
+
+    source = train(compose([*tiny_overrides, "train.total_timesteps=1024", "train.checkpoint_every=512",
+                            "run.name=source"]))
+    before = {path: path.read_bytes() for path in source.root.rglob("*") if path.is_file()}
+    start, checkpoint = checkpoints(source)[0]
+    assert start < 1024
+    run = branch(checkpoint, ["train.total_timesteps=1536", "ppo.desired_kl=0.0001"])
+    assert run.root.name == f"source-from-{start}" and run.root.parent == source.root.parent
+    assert {path: path.read_bytes() for path in source.root.rglob("*") if path.is_file()} == before
+    _complete(run, 1536)
+    source_rows, rows = runs.read_csv(source.episodes), runs.read_csv(run.episodes)
+    inherited = source_rows[source_rows.timesteps <= start]
+    pd.testing.assert_frame_equal(rows.iloc[: len(inherited)], inherited)
+    assert rows.timesteps.iloc[len(inherited):].min() > start
+    assert load(run.config).ppo.desired_kl == pytest.approx(1e-4) and load(source.config).ppo.desired_kl is None
+    with pytest.raises(Exception, match="already exists"):
+        branch(checkpoint, ["train.total_timesteps=1536"])
+
+
+def test_a_branch_needs_a_checkpoint_file(trained_run):
+    from gaitlab.errors import RunFolderError
+    from gaitlab.train import branch
+
+    with pytest.raises(RunFolderError, match="not a checkpoint"):
+        branch(trained_run / "model.zip")
