@@ -528,8 +528,9 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     except GaitlabError as error:
         _warn(f"skipping {paths.root}: {error}")
         return None
-    episodes = _read_episodes(paths)
-    progress = _read_progress(paths)
+    episodes = _read_log(paths.episodes, "learning curves", ["timesteps", *(column for column, _ in LEARNING_CURVES)])
+    progress = _read_log(paths.progress, "PPO statistics", [PROGRESS_SAMPLES]).rename(
+        columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
     if episodes.empty and steps is None:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
@@ -538,33 +539,21 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     return RunData(paths, cfg, str(status.get("state", "")), status.get("timesteps"), episodes, progress, steps, result)
 
 
-def _read_episodes(paths: RunPaths) -> pd.DataFrame:
-    if not paths.episodes.is_file():
+def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:
+    """A run's CSV log, or an empty frame (after one warning line naming the `figures` left out)
+    when it is unreadable or lacks the `needed` columns."""
+    if not path.is_file():
         return pd.DataFrame()
     try:
-        frame = read_csv(paths.episodes)
+        frame = read_csv(path)
     except GaitlabError as error:
-        _warn(f"{paths.root}: learning curves left out: {error}")
+        _warn(f"{path}: {figures} left out: {error}")
         return pd.DataFrame()
-    needed = ["timesteps", *(column for column, _ in LEARNING_CURVES)]
-    if not frame.empty and not set(needed) <= set(frame.columns):
-        missing = sorted(set(needed) - set(frame.columns))
-        _warn(f"{paths.episodes}: learning curves left out: it lacks columns {missing}")
+    missing = sorted(set(needed) - set(frame.columns))
+    if not frame.empty and missing:
+        _warn(f"{path}: {figures} left out: it lacks columns {missing}")
         return pd.DataFrame()
     return frame
-
-
-def _read_progress(paths: RunPaths) -> pd.DataFrame:
-    if not paths.progress.is_file():
-        return pd.DataFrame()
-    try:
-        frame = read_csv(paths.progress)
-    except GaitlabError as error:
-        _warn(f"{paths.root}: PPO statistics left out: {error}")
-        return pd.DataFrame()
-    if PROGRESS_SAMPLES not in frame:
-        return pd.DataFrame()
-    return frame.rename(columns={PROGRESS_SAMPLES: "timesteps"})
 
 
 def _read_evaluation(paths: RunPaths) -> tuple[Optional[pd.DataFrame], Optional[dict[str, Any]]]:

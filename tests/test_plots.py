@@ -92,6 +92,14 @@ def test_a_run_with_a_torn_log_and_no_evaluation_is_plotted_as_far_as_it_goes(ti
                                                     "foot_heights.pdf"}
 
 
+def test_a_foreign_progress_log_leaves_out_only_the_ppo_statistics(tiny_run, tmp_path, capsys):
+    RunPaths(tiny_run).progress.write_text("step,loss\n1,0.5\n")
+    files = plots.plot_path(tiny_run, tmp_path / "out")
+    assert "ppo_statistics.png" not in {f.name for f in files} and "learning_curves.png" in {f.name for f in files}
+    warning = capsys.readouterr().err
+    assert warning.count("\n") == 1 and "PPO statistics left out" in warning and "time/total_timesteps" in warning
+
+
 def test_missing_or_empty_paths_are_one_line_errors(tmp_path):
     with pytest.raises(RunFolderError, match="no such run or study folder"):
         plots.plot_path(tmp_path / "nowhere")
