@@ -25,6 +25,7 @@ WARMUP_S = 2.0
 METRIC_KEYS = (
     "survival_steps",
     "velocity_error",
+    "period_velocity_error",
     "clearance",
     "clearance_target",
     "double_support_fraction",
@@ -118,6 +119,33 @@ def velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, 
     return _mean(error[np.asarray(time) > warmup])
 
 
+def period_velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, period: float,
+                          warmup: float = WARMUP_S) -> float:
+    """Mean over whole gait periods after `warmup` of |mean v_xy - mean v_c| (m/s); NaN without one.
+
+    A walking pelvis sways within each stride (sideways over the stance foot, faster and slower
+    along the path), so `velocity_error` is never zero even at exactly the commanded speed; over a
+    whole period the sway cancels, and what is left is how well the gait travels as commanded.
+
+    Args:
+        velocity: (n, 2) pelvis [vx, vy] (m/s, world frame).
+        command: (n, 2) commanded [vx, vy] (m/s), or (2,).
+        time: (n,) time of each control step (s), evenly spaced.
+        period: the gait period T (s); consecutive windows of that many steps start after
+            `warmup`, and a last, cut-off window is left out.
+        warmup: steps at or before this time (s) are left out.
+    """
+    time = np.asarray(time, dtype=float)
+    error = np.broadcast_to(np.asarray(velocity, dtype=float) - np.asarray(command, dtype=float), (len(time), 2))
+    error = error[time > warmup]
+    steps = max(1, round(period / (time[1] - time[0]))) if len(time) > 1 else 1  # control steps per period
+    whole = len(error) // steps
+    if not whole:
+        return math.nan
+    per_period = error[: whole * steps].reshape(whole, steps, 2).mean(axis=1)
+    return _mean(np.linalg.norm(per_period, axis=1))
+
+
 def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
     """sqrt(mean((h_foot - h_ref)^2)) (m) over all steps and both feet; NaN for no steps."""
     error = np.asarray(height) - np.asarray(target)
@@ -142,6 +170,9 @@ def episode_metrics(episode: pd.DataFrame, style: StyleConfig) -> dict[str, floa
         "survival_steps": len(episode),
         "velocity_error": velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
                                          episode[["command_vx", "command_vy"]].to_numpy(), time),
+        "period_velocity_error": period_velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
+                                                       episode[["command_vx", "command_vy"]].to_numpy(), time,
+                                                       style.period),
         "clearance": clearance(height, contact),
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, time),

@@ -436,7 +436,8 @@ def summary_markdown(table: pd.DataFrame) -> str:
     lines += ["", "train_hours: training wall-clock until the last logged episode; samples_to_300 and hours_to_300: "
               f"when the mean survival of the last {metrics.SUCCESS_WINDOW} episodes first reached "
               f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark).",
-              "", "Units: velocity_error (m/s, after the first 2 s), clearance (m, mean peak foot height per "
+              "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
+              "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
               "stride_period (s, between touch-downs of a foot), imitation_rmse (m, foot height vs. "
               "reference). Each *_target is what the style asks for: h − Δh, 4 asin(Δh/h) / 2π, T."]

@@ -73,6 +73,19 @@ def test_velocity_error_is_the_mean_norm_after_the_warm_up():
     assert metrics.velocity_error(velocity, command, time) == pytest.approx(0.5)
 
 
+def test_period_velocity_error_averages_the_sway_out_of_each_gait_period():
+    time = DT * np.arange(1, 28 * 6 + 1)  # T = 28 steps: 2 s of warm-up, then ~4 whole periods
+    command = np.array([0.6, 0.0])
+    sway = 0.2 * np.column_stack([np.sin(2 * np.pi * time / PAPER.period), np.cos(2 * np.pi * time / PAPER.period)])
+    velocity = command + [0.03, 0.04] + sway
+    assert metrics.period_velocity_error(velocity, command, time, PAPER.period) == pytest.approx(0.05)
+    assert metrics.velocity_error(velocity, command, time) > 0.15  # the sway, step by step
+    # Only whole periods count: the cut-off rest of the trace (sway that does not cancel) is left out.
+    cut = slice(0, len(time) - 21)
+    assert metrics.period_velocity_error(velocity[cut], command, time[cut], PAPER.period) == pytest.approx(0.05)
+    assert math.isnan(metrics.period_velocity_error(velocity[:70], command, time[:70], PAPER.period))
+
+
 def test_imitation_rmse_over_both_feet():
     height = np.zeros((10, 2))
     target = np.column_stack([np.full(10, 0.02), np.full(10, -0.02)])
@@ -92,7 +105,7 @@ def test_following_the_reference_exactly_meets_its_clearance_and_period():
 def test_episode_too_short_for_a_swing_gives_nan_and_json_null():
     short = {"t": DT * np.arange(1, 21), "contact": np.ones((20, 2), dtype=bool), "height": np.zeros((20, 2))}
     values = metrics.episode_metrics(steps_frame(short), PAPER)
-    for key in ("velocity_error", "clearance", "double_support_fraction", "stride_period"):
+    for key in ("velocity_error", "period_velocity_error", "clearance", "double_support_fraction", "stride_period"):
         assert math.isnan(values[key]), key
     assert values["survival_steps"] == 20
     loaded = json.loads(metrics.to_json({"episodes": [values], "mean": values}))
