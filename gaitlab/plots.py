@@ -63,7 +63,7 @@ class RunData:
     paths: RunPaths
     config: Config
     state: str  # status.json's state; "" when it has none
-    samples: Optional[int]  # timesteps trained so far
+    samples: Optional[int]  # timesteps trained so far (status.json, else the last logged episode)
     episodes: pd.DataFrame  # episodes.csv; empty when nothing is logged yet
     progress: pd.DataFrame  # progress.csv (SB3's statistics per update), samples as "timesteps"; may be empty
     steps: Optional[pd.DataFrame]  # eval/steps.parquet; None when not evaluated
@@ -537,7 +537,8 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
     status = read_status(paths)
-    return RunData(paths, cfg, str(status.get("state", "")), status.get("timesteps"), episodes, progress, steps, result)
+    samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
+    return RunData(paths, cfg, str(status.get("state", "")), samples, episodes, progress, steps, result)
 
 
 def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:

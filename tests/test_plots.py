@@ -160,3 +160,11 @@ def test_ppo_statistics_follow_progress_csv_per_update():
     np.testing.assert_allclose(std, 0.07)
     assert clipped[0] < 0.2 and clipped[-1] > 0.7 and np.all(np.diff(clipped) > 0)
     assert [ax.get_yscale() for ax in fig.axes] == ["log", "linear", "log", "log"]
+
+
+def test_a_policy_folder_without_status_counts_its_samples_from_its_episodes(tiny_run, tmp_path):
+    run = RunPaths(tiny_run)
+    run.status.unlink()  # a shipped policy: model, config and episodes only
+    plots.plot_path(tiny_run, tmp_path / "out")
+    summary = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert summary.samples[0] == pd.read_csv(run.episodes).timesteps.max()
