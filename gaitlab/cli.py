@@ -103,6 +103,9 @@ def evaluate_run(
     overrides: RunOverrides = None,
     episodes: Annotated[int, typer.Option(min=1, help="Deterministic episodes; episode i resets with seed i.")] = 10,
     out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval.", show_default=False)] = None,
+    checkpoint: Annotated[Optional[Path], typer.Option(
+        help="Evaluate this model file (e.g. RUN/checkpoints/step_N.zip) with the run's config.",
+        show_default=False)] = None,
 ) -> None:
     """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
 
@@ -114,7 +117,7 @@ def evaluate_run(
         from gaitlab.evaluate import evaluate
         from gaitlab.runs import RunPaths
 
-        result = evaluate(run, episodes, overrides or [], out)
+        result = evaluate(run, episodes, overrides or [], out, checkpoint)
     print(_metrics_table(result["mean"]), file=sys.stderr)
     print(out if out is not None else RunPaths(run).eval)
 

@@ -40,6 +40,7 @@ def evaluate(
     episodes: int = 10,
     overrides: list[str] | tuple[str, ...] = (),
     out: Path | str | None = None,
+    checkpoint: Path | str | None = None,
 ) -> dict[str, Any]:
     """Rolls out a run's policy deterministically and writes steps.parquet and metrics.json.
 
@@ -50,6 +51,8 @@ def evaluate(
         overrides: changes to the run's config for the rollouts: ``key=value`` or ``group=option``,
             e.g. ``command=lateral`` or ``task.episode_steps=300``.
         out: the folder to write; RUN/eval by default.
+        checkpoint: a model file to evaluate instead of the run's own (e.g. one of its checkpoints),
+            with the run's config.
 
     Returns:
         The metrics, ``{"episodes": [...], "mean": {...}}`` (see `gaitlab.metrics.summarize`).
@@ -62,22 +65,29 @@ def evaluate(
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
     paths = open_run(run)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
-    policy = load_policy(paths, cfg.train.device)
+    policy = load_policy(paths, cfg.train.device, checkpoint)
     steps = rollouts(cfg, policy, episodes)
     result = metrics.summarize(steps, cfg.style)
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
     return result
 
 
-def load_policy(run: RunPaths, device: str = "cpu") -> PPO:
-    """The run's final model.zip, else its newest readable checkpoint (a run still training or interrupted)."""
-    candidates = ([run.model] if run.model.is_file() else []) + [path for _, path in reversed(checkpoints(run))]
+def load_policy(run: RunPaths, device: str = "cpu", checkpoint: Path | str | None = None) -> PPO:
+    """`checkpoint` if given, else the run's final model.zip, else its newest readable checkpoint
+    (a run still training or interrupted)."""
+    if checkpoint is not None:
+        if not Path(checkpoint).is_file():
+            raise RunFolderError(f"{checkpoint}: no such model file")
+        candidates = [Path(checkpoint)]
+    else:
+        candidates = ([run.model] if run.model.is_file() else []) + [path for _, path in reversed(checkpoints(run))]
     for path in candidates:
         try:
             return PPO.load(path, device=device)
         except Exception as error:  # a torn or foreign file: fall back to the one before
             print(f"gaitlab: skipping unreadable model {path} ({type(error).__name__})", file=sys.stderr)
-    raise RunFolderError(f"{run.root}: no model.zip or readable checkpoint to evaluate yet")
+    raise RunFolderError(f"{checkpoint}: not a readable model" if checkpoint is not None
+                         else f"{run.root}: no model.zip or readable checkpoint to evaluate yet")
 
 
 def rollouts(cfg: Config, policy: PPO, episodes: int) -> pd.DataFrame:

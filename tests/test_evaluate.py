@@ -1,6 +1,7 @@
 """`gaitlab eval` on a tiny trained run: the steps log, metrics.json, overrides and model fallback."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -62,6 +63,19 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
         path.unlink()
     with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
         evaluate(tiny_run, episodes=1)
+
+
+def test_checkpoint_evaluates_another_model_with_the_runs_config(tiny_run, tmp_path):
+    walker = Path(__file__).resolve().parents[1] / "assets" / "policies" / "paper-forward" / "model.zip"
+    own = evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=60"], out=tmp_path / "own")
+    other = evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=60"], out=tmp_path / "other",
+                     checkpoint=walker)
+    assert own["mean"]["survival_steps"] < 60 == other["mean"]["survival_steps"]  # the tiny policy falls
+    (tmp_path / "torn.zip").write_bytes(b"torn")
+    with pytest.raises(RunFolderError, match="not a readable model"):
+        evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "torn.zip")
+    with pytest.raises(RunFolderError, match="no such model file"):
+        evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "nowhere.zip")
 
 
 def test_training_evaluates_at_its_end(tmp_path):
