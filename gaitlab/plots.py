@@ -158,15 +158,17 @@ def _curves_figure(curves: Mapping[str, Sequence[pd.DataFrame]], panels: Sequenc
     fig = Figure(figsize=(4.3 * len(panels), 4.0), layout="constrained")
     axes = fig.subplots(1, len(panels))
     colors = colors or default_colors(curves)
+    positive = np.zeros(len(panels), dtype=bool)  # a log axis needs a positive value to show
     for label, frames in curves.items():
-        for ax, (column, _, _) in zip(axes, panels):
+        for index, (ax, (column, _, _)) in enumerate(zip(axes, panels)):
             x, line, low, high = smoothed_curve([f for f in frames if column in f], column)
             ax.fill_between(x, low, high, color=colors[label], alpha=0.2, lw=0)
             ax.plot(x, line, color=colors[label], label=_with_seeds(label, len(frames)))
-    for ax, (_, ylabel, log) in zip(axes, panels):
+            positive[index] |= bool((line > 0).any())
+    for ax, (_, ylabel, log), shown in zip(axes, panels, positive):
         ax.set_xlabel("samples")
         ax.set_ylabel(ylabel)
-        ax.set_yscale("log" if log else "linear")
+        ax.set_yscale("log" if log and shown else "linear")
         ax.xaxis.set_major_formatter(EngFormatter())
         ax.grid(alpha=0.3)
     fig.suptitle(title)
@@ -581,8 +583,7 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     curves = {label: frames for label, frames in curves.items() if frames}
     if curves:
         written += _save(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
-    statistics = {g.label: [r.progress for r in g.runs if any(c in r.progress for c, _, _ in PPO_STATISTICS)]
-                  for g in groups}
+    statistics = {g.label: [r.progress for r in g.runs if _has_statistics(r.progress)] for g in groups}
     statistics = {label: frames for label, frames in statistics.items() if frames}
     if statistics:
         written += _save(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
@@ -596,6 +597,12 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     write_atomic(folder / "summary.csv", table.to_csv(index=False))
     write_atomic(folder / "summary.md", summary_markdown(table))
     return [*written, folder / "summary.md", folder / "summary.csv"]
+
+
+def _has_statistics(progress: pd.DataFrame) -> bool:
+    """Whether progress.csv logged any update yet (SB3 logs an update's figures with the next rollout)."""
+    columns = [column for column, _, _ in PPO_STATISTICS if column in progress]
+    return bool(columns) and bool(progress[columns].notna().any().any())
 
 
 def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:

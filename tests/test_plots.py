@@ -1,5 +1,6 @@
 """`gaitlab plot`: figures and the summary from a tiny real run and a tiny hand-made study."""
 
+import io
 import shutil
 
 import imageio.v3 as iio
@@ -98,6 +99,20 @@ def test_a_foreign_progress_log_leaves_out_only_the_ppo_statistics(tiny_run, tmp
     assert "ppo_statistics.png" not in {f.name for f in files} and "learning_curves.png" in {f.name for f in files}
     warning = capsys.readouterr().err
     assert warning.count("\n") == 1 and "PPO statistics left out" in warning and "time/total_timesteps" in warning
+
+
+def test_a_run_with_no_update_logged_yet_has_no_ppo_statistics(tiny_run, tmp_path, capsys):
+    RunPaths(tiny_run).progress.write_text("time/total_timesteps,train/approx_kl,train/std\n4096,,\n")
+    files = {f.name for f in plots.plot_path(tiny_run, tmp_path / "out")}
+    assert "ppo_statistics.png" not in files and "learning_curves.png" in files
+    assert capsys.readouterr().err == ""
+
+
+def test_ppo_statistics_with_no_positive_value_stay_on_a_linear_axis():
+    updates = pd.DataFrame({"timesteps": [4096.0, 8192.0], "train/approx_kl": [0.0, 0.0]})
+    fig = plots.ppo_statistics_figure({"paper": [updates]}, "t")
+    fig.savefig(io.BytesIO(), format="png")
+    assert fig.axes[0].get_yscale() == "linear"
 
 
 def test_missing_or_empty_paths_are_one_line_errors(tmp_path):
