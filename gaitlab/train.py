@@ -24,8 +24,8 @@ from gaitlab.config import Config, PPOConfig
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, command_line,
-                          being_trained, create_run_folder, new_run_name, open_run, read_csv, read_status, truncate_csv,
-                          write_atomic, write_status)
+                          being_trained, create_run_folder, new_run_name, open_run, read_csv, read_status,
+                          truncate_csv, write_atomic, write_status)
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
                    "return", "terminated", "truncated", "termination"]
@@ -94,7 +94,9 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     checkpoint, so its curves hold the whole history. The source run is only read.
     """
     checkpoint = Path(checkpoint)
-    timesteps = _checkpoint_timesteps(checkpoint)
+    timesteps = checkpoint_timesteps(checkpoint)
+    if timesteps is None or not checkpoint.is_file() or checkpoint.parent.name != "checkpoints":
+        raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
     source = open_run(checkpoint.parent.parent)
     source_name = config_module.load(source.config).run.name
     cfg = config_module.load(source.config, overrides)
@@ -112,16 +114,6 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     write_status(run, INTERRUPTED, timesteps=timesteps, total_timesteps=cfg.train.total_timesteps, wall_s=wall_s,
                  checkpoint_wall_s=wall_s, checkpoint_timesteps=timesteps, branched_from=str(checkpoint))
     return resume(run.root)
-
-
-def _checkpoint_timesteps(checkpoint: Path) -> int:
-    try:
-        timesteps = int(checkpoint.stem.split("_")[1])
-    except (IndexError, ValueError):
-        timesteps = -1
-    if not checkpoint.is_file() or checkpoint.parent.name != "checkpoints" or timesteps < 0:
-        raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
-    return timesteps
 
 
 def _rows_until(path: Path, column: str, limit: int) -> pd.DataFrame:
@@ -174,15 +166,16 @@ def checkpoint_path(run: RunPaths, timesteps: int) -> Path:
     return run.checkpoints / f"step_{timesteps:012d}.zip"
 
 
+def checkpoint_timesteps(path: Path) -> int | None:
+    """The samples in a checkpoint's file name (step_<timesteps>.zip); None for another name."""
+    prefix, _, digits = path.stem.partition("_")
+    return int(digits) if prefix == "step" and digits.isdigit() else None
+
+
 def checkpoints(run: RunPaths) -> list[tuple[int, Path]]:
     """(timesteps, path) of a run's checkpoints, oldest first."""
-    found = []
-    for path in run.checkpoints.glob("step_*.zip"):
-        try:
-            found.append((int(path.stem.split("_")[1]), path))
-        except (IndexError, ValueError):
-            continue
-    return sorted(found)
+    found = ((checkpoint_timesteps(path), path) for path in run.checkpoints.glob("step_*.zip"))
+    return sorted((timesteps, path) for timesteps, path in found if timesteps is not None)
 
 
 # --- internals ----------------------------------------------------------------------------------
