@@ -105,20 +105,18 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     run = create_run_folder(Path(cfg.run.root), cfg.run.name)
     config_module.save(cfg, run.config)
     write_atomic(run.root / "command.txt", command_line() + "\n")
-    episodes = _rows_until(source.episodes, "timesteps", timesteps)
-    write_atomic(run.episodes, episodes.to_csv(index=False))
-    write_atomic(run.progress, _rows_until(source.progress, "time/total_timesteps", timesteps).to_csv(index=False))
+    for log, column in ((run.episodes, "timesteps"), (run.progress, "time/total_timesteps")):
+        source_log = source.root / log.name
+        if source_log.is_file():
+            write_atomic(log, source_log.read_bytes())
+            truncate_csv(log, column, timesteps)
     run.checkpoints.mkdir()
     write_atomic(checkpoint_path(run, timesteps), checkpoint.read_bytes())
+    episodes = read_csv(run.episodes) if run.episodes.is_file() else pd.DataFrame()
     wall_s = float(episodes["wall_s"].max()) if len(episodes) else 0.0  # the source's clock at the checkpoint
     write_status(run, INTERRUPTED, timesteps=timesteps, total_timesteps=cfg.train.total_timesteps, wall_s=wall_s,
                  checkpoint_wall_s=wall_s, checkpoint_timesteps=timesteps, branched_from=str(checkpoint))
     return resume(run.root)
-
-
-def _rows_until(path: Path, column: str, limit: int) -> pd.DataFrame:
-    frame = read_csv(path) if path.is_file() else pd.DataFrame()
-    return frame[frame[column] <= limit] if column in frame else frame
 
 
 def build_ppo(cfg: Config, venv) -> PPO:
