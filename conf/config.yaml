@@ -26,6 +26,9 @@ train:
   torch_threads: 1             # PPO update threads; null = all cores. 2 is ~25% faster on an idle
                                # machine and many times slower on a busy one (docs/performance.md)
   checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096)
+  eval_every: 262144           # samples between evaluations during training (eval.csv, best/); 0 = none
+  eval_episodes_during: 5      # deterministic episodes per evaluation during training
+  stop_after_walking: null     # K: end the run once K evaluations in a row walked; null = never
   eval_episodes: 10            # deterministic evaluation at the end of training; 0 = none
   device: cpu
 

@@ -5,11 +5,14 @@ Importing gaitlab registers the Gymnasium environment ``gaitlab/CassieSine-v0``.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import gymnasium
 
 if TYPE_CHECKING:
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
     from gaitlab.config import Config
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.vec_env import ThreadedVecEnv
@@ -26,6 +29,14 @@ def make_env(cfg: "Config", render_mode: str | None = None) -> "CassieSineEnv":
     from gaitlab.envs.cassie import CassieSineEnv
 
     return CassieSineEnv(cfg, render_mode=render_mode)
+
+
+def load_policy(path: str | Path, device: str = "cpu") -> "ActorCriticPolicy":
+    """The policy of a run folder, its best/ folder, a shipped policy (assets/policies/NAME) or a model
+    file, as an SB3 policy: ``predict(obs, deterministic=True)`` on `make_env`'s raw observations."""
+    from gaitlab.policies import load_policy as load
+
+    return load(path, device)
 
 
 def make_vec_env(cfg: "Config", n_envs: int | None = None, threads: int | None = None) -> "ThreadedVecEnv":

@@ -210,7 +210,8 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
     """(4) one PPO update on a full rollout buffer, and (5) end-to-end training samples/s."""
     from stable_baselines3.common.logger import Logger
 
-    from gaitlab.train import TorchSettings, build_ppo
+    from gaitlab.callbacks import TorchSettings
+    from gaitlab.train import build_ppo
 
     venv = ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
     ppo = build_ppo(cfg, venv)

@@ -40,7 +40,7 @@ Overrides = Annotated[
 @contextmanager
 def _reported_errors() -> Iterator[None]:
     """User errors become one line on stderr and exit code 2; interruptions exit 130."""
-    from gaitlab.train import Interrupted, RunFailed
+    from gaitlab.errors import Interrupted, RunFailed
 
     try:
         yield
@@ -192,7 +192,8 @@ def sweep(
         help="KIND=NAME of the study, then overrides for every run (GROUP=OPTION or KEY=VALUE), "
              "seeds=N (seeds 0..N-1) and resume=STUDY_FOLDER.", show_default=False)],
     launcher: Annotated[str, typer.Option(
-        help="local (one job at a time, here) | parallel (local processes) | submitit-local | slurm.")] = "local",
+        help="parallel (local processes, one core each, as many at once as there are cores) | local (one job "
+             "at a time, here, all cores) | submitit-local | slurm.")] = "parallel",
     threads_per_job: Annotated[Optional[int], typer.Option(
         help="train.threads and train.torch_threads of each job (SLURM: cpus-per-task); parallel runs "
              "cores // this many jobs at once. Default: local all cores, slurm 4, others 1.",

@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Iterator, Optional
 
 from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -20,6 +20,12 @@ from omegaconf.errors import OmegaConfBaseException
 from gaitlab.errors import ConfigError
 
 GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
+# Keys that change how long or how a run is computed, not what it learns: a resume may change them,
+# and runs that differ only in them (and the seed) are repeats of one experiment.
+EXPERIMENT_NEUTRAL_KEYS = (
+    "train.total_timesteps", "train.stop_after_walking", "train.threads", "train.torch_threads", "train.device",
+    "train.checkpoint_every", "train.eval_every", "train.eval_episodes_during", "train.eval_episodes",
+)
 
 
 @dataclass
@@ -87,7 +93,9 @@ class PPOConfig:
     ent_coef: float = MISSING
     vf_coef: float = MISSING
     max_grad_norm: float = MISSING
+    target_kl: Optional[float] = None  # SB3's early stop of an update's epochs; None: off (the paper)
     desired_kl: Optional[float] = None  # None: constant learning_rate (the paper)
+    normalize_observations: bool = False  # running mean/std inside the policy (gaitlab.normalization)
     policy_kwargs: PolicyKwargs = MISSING
 
 
@@ -139,6 +147,10 @@ class TrainConfig:
     threads: Optional[int] = None  # None = all cores
     torch_threads: Optional[int] = None  # PPO update; None = all cores
     checkpoint_every: int = MISSING  # samples
+    # Defaults for configs saved before these keys existed: those runs had no evaluations during training.
+    eval_every: int = 0  # samples between evaluations during training; 0 = none
+    eval_episodes_during: int = 5
+    stop_after_walking: Optional[int] = None  # stop once this many evaluations in a row walked
     eval_episodes: int = MISSING
     device: str = MISSING
 
@@ -226,6 +238,34 @@ def to_container(cfg: Config) -> dict[str, Any]:
     return dataclasses.asdict(cfg)
 
 
+def flatten(cfg: Config) -> dict[str, Any]:
+    """The config as ``{"style.clearance": 0.12, ...}``, lists as tuples (so values compare and hash)."""
+    def walk(data: dict[str, Any], prefix: str) -> Iterator[tuple[str, Any]]:
+        for key, value in data.items():
+            if isinstance(value, dict):
+                yield from walk(value, f"{prefix}{key}.")
+            else:
+                yield f"{prefix}{key}", _frozen(value)
+
+    return dict(walk(to_container(cfg), ""))
+
+
+def changed_keys(before: Config, after: Config) -> dict[str, tuple[Any, Any]]:
+    """``{key: (before, after)}`` of the keys whose values differ."""
+    old, new = flatten(before), flatten(after)
+    return {key: (old.get(key), new.get(key)) for key in sorted(old.keys() | new.keys()) if old.get(key) != new.get(key)}
+
+
+def overrides_of(cfg: Config) -> dict[str, Any]:
+    """The values in which `cfg` differs from the files of its group options (what KEY=VALUE changed)."""
+    options = [f"{group}={getattr(cfg, group).name}" for group in GROUPS]
+    return {key: after for key, (_, after) in changed_keys(compose(options), cfg).items()}
+
+
+def _frozen(value: Any) -> Any:
+    return tuple(_frozen(item) for item in value) if isinstance(value, list) else value
+
+
 def save(cfg: Config, path: Path) -> None:
     from gaitlab.runs import write_atomic
 
@@ -276,6 +316,13 @@ def validate(cfg: Config) -> None:
         value = getattr(cfg.train, key)
         _require(value > 0, f"train.{key}", value, "must be a positive integer")
     _require(cfg.train.eval_episodes >= 0, "train.eval_episodes", cfg.train.eval_episodes, "must be >= 0")
+    _require(cfg.train.eval_every >= 0, "train.eval_every", cfg.train.eval_every, "must be >= 0 (0 = no evaluations)")
+    _require(cfg.train.eval_episodes_during > 0, "train.eval_episodes_during", cfg.train.eval_episodes_during,
+             "must be a positive integer")
+    _require(cfg.train.stop_after_walking is None or cfg.train.stop_after_walking > 0, "train.stop_after_walking",
+             cfg.train.stop_after_walking, "must be a positive integer, or null to train to train.total_timesteps")
+    _require(not cfg.train.stop_after_walking or cfg.train.eval_every > 0, "train.stop_after_walking",
+             cfg.train.stop_after_walking, "needs evaluations during training (train.eval_every > 0)")
     for key in ("threads", "torch_threads"):
         value = getattr(cfg.train, key)
         _require(value is None or value > 0, f"train.{key}", value, "must be a positive integer or null (all cores)")
@@ -285,6 +332,8 @@ def validate(cfg: Config) -> None:
         _require(value > 0, f"ppo.{key}", value, "must be a positive integer")
     _require(cfg.ppo.desired_kl is None or cfg.ppo.desired_kl > 0, "ppo.desired_kl", cfg.ppo.desired_kl,
              "must be > 0, or null for the paper's constant learning rate")
+    _require(cfg.ppo.target_kl is None or cfg.ppo.target_kl > 0, "ppo.target_kl", cfg.ppo.target_kl,
+             "must be > 0, or null for no early stop")
     _require(
         cfg.ppo.policy_kwargs.activation_fn in ACTIVATIONS,
         "ppo.policy_kwargs.activation_fn",

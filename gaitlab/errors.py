@@ -15,3 +15,11 @@ class RunFolderError(GaitlabError):
 
 class ModelLoadError(GaitlabError):
     """The robot's MJCF could not be found, downloaded or compiled."""
+
+
+class Interrupted(GaitlabError):
+    """Training stopped on SIGINT/SIGTERM after saving a checkpoint."""
+
+
+class RunFailed(GaitlabError):
+    """Training raised; the traceback is in the run's error.log."""

@@ -8,22 +8,20 @@ own, with any overrides).
 from __future__ import annotations
 
 import io
-import sys
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterable, Iterator
 
 import pandas as pd
-from stable_baselines3 import PPO
+from stable_baselines3.common.policies import BasePolicy
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import metrics
+from gaitlab import metrics, policies
 from gaitlab.config import Config
 from gaitlab.envs.cassie import CassieSineEnv
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
-from gaitlab.train import checkpoints
+from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
 STEP_COLUMNS = (
@@ -65,48 +63,58 @@ def evaluate(
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
     paths = open_run(run)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
-    policy = load_policy(paths, cfg.train.device, checkpoint)
-    steps = rollouts(cfg, policy, episodes)
-    result = metrics.summarize(steps, cfg.style)
+    if checkpoint is not None and not Path(checkpoint).is_file():
+        raise RunFolderError(f"{checkpoint}: no such model file")
+    policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
+    steps = rollouts(cfg, policy, range(episodes))
+    result = {**metrics.summarize(steps, cfg.style), **provenance(source, overrides)}
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
     return result
 
 
-def load_policy(run: RunPaths, device: str = "cpu", checkpoint: Path | str | None = None) -> PPO:
-    """`checkpoint` if given, else the run's final model.zip, else its newest readable checkpoint
-    (a run still training or interrupted)."""
-    if checkpoint is not None:
-        if not Path(checkpoint).is_file():
-            raise RunFolderError(f"{checkpoint}: no such model file")
-        candidates = [Path(checkpoint)]
-    else:
-        candidates = ([run.model] if run.model.is_file() else []) + [path for _, path in reversed(checkpoints(run))]
-    for path in candidates:
-        try:
-            return PPO.load(path, device=device)
-        except Exception as error:  # a torn or foreign file: fall back to the one before
-            print(f"gaitlab: skipping unreadable model {path} ({type(error).__name__})", file=sys.stderr)
-    raise RunFolderError(f"{checkpoint}: not a readable model" if checkpoint is not None
-                         else f"{run.root}: no model.zip or readable checkpoint to evaluate yet")
+def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
+    """What an evaluation evaluated: the model file, its samples and sha256, the overrides, the code."""
+    return {"model": source.as_dict(), "overrides": list(overrides), "gaitlab": code_version()}
 
 
-def rollouts(cfg: Config, policy: PPO, episodes: int) -> pd.DataFrame:
-    """`episodes` deterministic episodes (seeds 0, 1, ...) as one steps DataFrame (STEP_COLUMNS)."""
-    env = gaitlab.make_env(cfg)
-    progress = Progress(episodes, unit="episodes")
+def code_version() -> str:
+    """gaitlab's version, and the git commit of its source when it runs from a checkout."""
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
+                                capture_output=True, text=True, timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return f"{gaitlab.__version__}+{commit}" if commit else gaitlab.__version__
+
+
+def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: CassieSineEnv | None = None,
+             show_progress: bool = True) -> pd.DataFrame:
+    """One deterministic episode per reset seed, as one steps DataFrame (STEP_COLUMNS).
+
+    Episode i is the one reset with the i-th seed. `env` (else a new one for `cfg`) is left open.
+    """
+    seeds = list(seeds)
+    own_env = env is None
+    env = gaitlab.make_env(cfg) if own_env else env
+    progress = Progress(len(seeds), unit="episodes") if show_progress else None
     rows = []
     try:
-        for episode in range(episodes):
-            rows += [{"episode": episode, **row} for row in episode_records(env, policy, seed=episode)]
-            progress.episode(rows[-1]["step"])
-            progress.update(episode + 1)
+        for episode, seed in enumerate(seeds):
+            rows += [{"episode": episode, **row} for row in episode_records(env, policy, seed=seed)]
+            if progress:
+                progress.episode(rows[-1]["step"])
+                progress.update(episode + 1)
     finally:
-        progress.close()
-        env.close()
+        if progress:
+            progress.close()
+        if own_env:
+            env.close()
     return pd.DataFrame(rows, columns=list(STEP_COLUMNS))
 
 
-def episode_records(env: CassieSineEnv, policy: PPO, seed: int) -> Iterator[dict[str, Any]]:
+def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int) -> Iterator[dict[str, Any]]:
     """Steps one deterministic episode and yields a steps row (without "episode") after each control step.
 
     The env is at that step when the row is yielded, so a caller can render it.

@@ -21,10 +21,9 @@ import submitit
 import yaml
 
 from gaitlab.config import compose, default_threads
-from gaitlab.errors import ConfigError
+from gaitlab.errors import ConfigError, Interrupted
 from gaitlab.runs import COMPLETED, RunPaths, read_status, write_atomic
 from gaitlab.studies import Job
-from gaitlab.train import Interrupted, resume, train
 
 LAUNCHERS = ("local", "parallel", "submitit-local", "slurm")
 # Threads per job when --threads-per-job is not given; None = train's default (all cores).
@@ -42,7 +41,9 @@ class LaunchOptions:
     """Where and how wide a study runs.
 
     Attributes:
-        launcher: local (one job at a time, here), parallel (local processes), submitit-local
+        launcher: parallel (the default: local processes, one core each, as many at once as there
+            are cores: on 2 cores two trainings side by side get more samples/s in total than one
+            with both cores, docs/performance.md), local (one job at a time, in this process), submitit-local
             (submitit's LocalExecutor: every job at once; the SLURM path, run locally) or slurm.
         threads_per_job: train.threads and train.torch_threads of each job, and its SLURM
             cpus_per_task; None = DEFAULT_THREADS of the launcher.
@@ -51,7 +52,7 @@ class LaunchOptions:
         slurm: extra submitit SLURM parameters as KEY=VALUE, e.g. account=abc or mem=8G.
     """
 
-    launcher: str = "local"
+    launcher: str = "parallel"
     threads_per_job: Optional[int] = None
     partition: Optional[str] = None
     time_min: Optional[int] = None
@@ -137,6 +138,8 @@ def run_job(folder: Path, job: Job, overrides: tuple[str, ...] = ()) -> Optional
     Raises:
         Interrupted: SIGINT/SIGTERM stopped training after a checkpoint.
     """
+    from gaitlab.train import resume, train  # torch and SB3: only where a job runs, not for --dry-run
+
     run = Path(folder) / job.name
     action = job_action(run)
     print(f"gaitlab: {job.name}: {action}", file=sys.stderr, flush=True)

@@ -17,8 +17,8 @@ import pandas as pd
 
 from gaitlab import reference
 from gaitlab.config import StyleConfig
+from gaitlab.envs.constants import SIDES
 
-SIDES = ("left", "right")
 # s; the start from standing still is not yet the gait, so velocity error and double support skip it.
 WARMUP_S = 2.0
 # Each measured value, then the style's value it is compared with ("next to").
@@ -194,12 +194,24 @@ def summarize(steps: pd.DataFrame, style: StyleConfig) -> dict[str, Any]:
     return {"episodes": episodes, "mean": mean}
 
 
+WALK_VELOCITY_ERROR = 0.1  # m/s
+
+
+def walks(result: dict[str, Any], episode_steps: int) -> bool:
+    """Whether an evaluation (`summarize`'s result) walked: every episode lasted all `episode_steps`
+    steps and the mean velocity error is at most WALK_VELOCITY_ERROR."""
+    episodes = result["episodes"]
+    error = result["mean"]["velocity_error"]
+    return (bool(episodes) and all(e["survival_steps"] >= episode_steps for e in episodes)
+            and math.isfinite(error) and error <= WALK_VELOCITY_ERROR)
+
+
 SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
-SUCCESS_WINDOW = 64  # finished episodes averaged, as in training's progress line
+RECENT_EPISODES = 64  # finished episodes averaged: the progress line, the success mark, a study's summary
 
 
 def first_success(episodes: pd.DataFrame, threshold: float = SUCCESS_SURVIVAL_STEPS,
-                  window: int = SUCCESS_WINDOW) -> tuple[float, float]:
+                  window: int = RECENT_EPISODES) -> tuple[float, float]:
     """(samples, training seconds) when the mean survival of the last `window` finished episodes
     first reached `threshold`; NaN, NaN if it never did.
 

@@ -8,6 +8,7 @@ a summary table of the style metrics.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import sys
@@ -23,12 +24,11 @@ from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
 from gaitlab import metrics, reference
-from gaitlab.config import GROUPS, Config, StyleConfig
+from gaitlab.config import EXPERIMENT_NEUTRAL_KEYS, GROUPS, Config, StyleConfig
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.runs import EVAL_METRICS, EVAL_STEPS, RunPaths, read_csv, read_status, write_atomic
+from gaitlab.runs import EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
 
 FORMATS = ("png", "pdf")
-STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep)
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
 FOOT_WINDOW_S = 3.0  # s of foot heights shown, from the end of the warm-up when the episode lasts
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
@@ -50,10 +50,12 @@ PPO_STATISTICS = (
 )
 PROGRESS_SAMPLES = "time/total_timesteps"
 # Config keys that do not make two runs different experiments (the seed makes them repeats).
-NOT_COMPARED = frozenset({
-    "train.seed", "train.total_timesteps", "train.threads", "train.torch_threads", "train.device",
-    "train.eval_episodes", "train.checkpoint_every", "run.name", "run.root",
-})
+NOT_COMPARED = frozenset({*EXPERIMENT_NEUTRAL_KEYS, "train.seed", "run.name", "run.root"})
+# (eval.csv column, axis label, the line a walking policy stays on the right side of) of the evaluations figure.
+EVALUATION_PANELS = (
+    ("survival_steps", "evaluation survival steps (mean)", None),
+    ("velocity_error", "evaluation velocity error (m/s)", metrics.WALK_VELOCITY_ERROR),
+)
 
 
 @dataclass
@@ -68,6 +70,7 @@ class RunData:
     progress: pd.DataFrame  # progress.csv (SB3's statistics per update), samples as "timesteps"; may be empty
     steps: Optional[pd.DataFrame]  # eval/steps.parquet; None when not evaluated
     metrics: Optional[dict[str, Any]]  # eval/metrics.json
+    evaluations: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)  # eval.csv; may be empty
 
     @property
     def seed(self) -> int:
@@ -175,11 +178,50 @@ def _curves_figure(curves: Mapping[str, Sequence[pd.DataFrame]], panels: Sequenc
     return fig
 
 
-def _legend(fig: Figure, ax) -> None:
+def evaluations_figure(
+    curves: Mapping[str, Sequence[pd.DataFrame]], episode_steps: int, colors: Optional[Mapping[str, str]] = None
+) -> Figure:
+    """The evaluations during training (eval.csv): mean survival and velocity error, against samples
+    (top) and training hours (bottom); filled markers are evaluations that walked.
+
+    Args:
+        curves: per comparison label, the eval.csv of each seed.
+        episode_steps: the episode length, the survival of an episode that lasts.
+        colors: per label, its color (default: the color cycle in order).
+    """
+    fig = Figure(figsize=(9.0, 7.0), layout="constrained")
+    axes = fig.subplots(2, len(EVALUATION_PANELS))
+    colors = colors or default_colors(curves)
+    for label, frames in curves.items():
+        for index, frame in enumerate(frames):
+            walked = frame["walks"].astype(bool).to_numpy()
+            for row, x in enumerate((frame["timesteps"].to_numpy(), frame["wall_s"].to_numpy() / 3600)):
+                for ax, (column, _, _) in zip(axes[row], EVALUATION_PANELS):
+                    y = frame[column].to_numpy(dtype=float)
+                    ax.plot(x, y, color=colors[label], lw=1, label=_with_seeds(label, len(frames)) if index == 0 else None)
+                    ax.plot(x[walked], y[walked], "o", color=colors[label], ms=3)
+                    ax.plot(x[~walked], y[~walked], "o", mfc="none", color=colors[label], ms=3)
+    for row, xlabel in enumerate(("samples", "training hours")):
+        for ax, (_, ylabel, limit) in zip(axes[row], EVALUATION_PANELS):
+            ax.axhline(limit if limit is not None else episode_steps, color="0.4", ls=":", lw=1)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+    for ax in axes[0]:
+        ax.xaxis.set_major_formatter(EngFormatter())
+    fig.suptitle(f"Deterministic evaluations during training (filled: walks, i.e. {episode_steps}/{episode_steps} "
+                 f"steps in every episode and velocity error ≤ {metrics.WALK_VELOCITY_ERROR} m/s)", fontsize="medium")
+    _legend(fig, axes[0][0], title="one line per run")
+    return fig
+
+
+SMOOTHING_NOTE = "lines: EMA; bands: middle half of the raw values (1 seed) or range over seeds"
+
+
+def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize="small",
-               title="lines: EMA; bands: middle half of the raw values (1 seed) or range over seeds",
-               title_fontsize="small")
+               title=title, title_fontsize="small")
 
 
 def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[Mapping[str, str]] = None) -> Figure:
@@ -331,49 +373,62 @@ def _lettered(items: Iterable[Any]) -> Iterator[tuple[str, Any]]:
 
 
 def comparisons(runs: Sequence[RunData]) -> list[Comparison]:
-    """Runs grouped into comparisons by what differs between their configs, sorted by label.
+    """Runs grouped into comparisons, sorted by label.
 
-    Runs whose configs differ only in NOT_COMPARED keys (the seed above all) are repeats of one
-    comparison. A label names what differs: a config group's option (e.g. ``clearance_0.20``)
-    stands for all of that group's values, other keys show as ``key=value``; when nothing
-    differs, the label is ``<style>, <command>, <ablation>``.
+    Runs are repeats of one comparison only when their whole configs are equal apart from
+    NOT_COMPARED keys (the seed above all). A label names what differs between the comparisons:
+    a config group's option (e.g. ``clearance_0.20``) stands for that group's values where it
+    settles them; any other difference shows as ``key=value``; when nothing differs, the label is
+    ``<style>, <command>, <ablation>``.
     """
-    labels = comparison_labels([run.config for run in runs])
-    groups: dict[str, list[RunData]] = {}
-    for label, run in zip(labels, runs):
-        groups.setdefault(label, []).append(run)
-    return [Comparison(label, sorted(groups[label], key=lambda r: r.seed)) for label in sorted(groups)]
+    groups: dict[tuple, list[RunData]] = {}
+    for run in runs:
+        groups.setdefault(_experiment_key(run.config), []).append(run)
+    members = list(groups.values())
+    labels = comparison_labels([group[0].config for group in members])
+    return sorted((Comparison(label, sorted(group, key=lambda r: r.seed)) for label, group in zip(labels, members)),
+                  key=lambda comparison: comparison.label)
 
 
 def comparison_labels(configs: Sequence[Config]) -> list[str]:
-    """One label per config (see `comparisons`)."""
-    flat = [_flatten(config_module.to_container(cfg)) for cfg in configs]
+    """One label per config (see `comparisons`); different configs get different labels."""
+    flat = [_compared(cfg) for cfg in configs]
     varying = _varying_keys(flat)
-    named = {key.split(".")[0] for key in varying if key.split(".")[0] in GROUPS and key.endswith(".name")}
-    shown = [key for key in varying if key.split(".")[0] not in named or key.endswith(".name")]
+    names = {key for key in varying if key.endswith(".name") and key.split(".")[0] in GROUPS}
+    shown = sorted((key for key in varying if key in names or not _settled_by_name(key, names, flat)),
+                   key=lambda key: key not in names)  # option names first
     if not shown:
         return [f"{cfg.style.name}, {cfg.command.name}, {cfg.ablation.name}" for cfg in configs]
-    return [", ".join(str(f[key]) if key.endswith(".name") else f"{key}={f[key]}" for key in shown) for f in flat]
+    return [", ".join(str(f[key]) if key in names else f"{key}={f.get(key)}" for key in shown) for f in flat]
+
+
+def _settled_by_name(key: str, names: set[str], flat: Sequence[dict[str, Any]]) -> bool:
+    """Whether the group's option name, where it is shown, tells `key`'s value (equal names, equal values)."""
+    name = f"{key.split('.')[0]}.name"
+    if name not in names:
+        return False
+    values: dict[Any, set[str]] = {}
+    for f in flat:
+        values.setdefault(f.get(name), set()).add(repr(f.get(key)))
+    return all(len(seen) == 1 for seen in values.values())
+
+
+def _compared(cfg: Config) -> dict[str, Any]:
+    return {key: value for key, value in config_module.flatten(cfg).items() if key not in NOT_COMPARED}
+
+
+def _experiment_key(cfg: Config) -> tuple:
+    return tuple(sorted(_compared(cfg).items(), key=lambda item: item[0]))
 
 
 def _varying_keys(flat: Sequence[dict[str, Any]]) -> list[str]:
-    keys = sorted({key for f in flat for key in f} - NOT_COMPARED)
+    keys = sorted({key for f in flat for key in f})
     return [key for key in keys if len({repr(f.get(key)) for f in flat}) > 1]
-
-
-def _flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in data.items():
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
 
 
 def learning_title(configs: Sequence[Config]) -> str:
     """The paper's title for learning curves that compare these configs."""
-    varying = _varying_keys([_flatten(config_module.to_container(cfg)) for cfg in configs])
+    varying = _varying_keys([_compared(cfg) for cfg in configs])
     if any(key.startswith("ablation.") for key in varying):
         return "Learning curves for ablation studies of imitation and normalization (Fig. 11)"
     if any(key.startswith("command.") for key in varying):
@@ -383,7 +438,7 @@ def learning_title(configs: Sequence[Config]) -> str:
 
 def foot_heights_title(configs: Sequence[Config]) -> str:
     """The paper's title for foot-height curves that compare these configs' styles."""
-    varying = set(_varying_keys([_flatten(config_module.to_container(cfg)) for cfg in configs]))
+    varying = set(_varying_keys([_compared(cfg) for cfg in configs]))
     titles = {
         "style.clearance": "Foot height curves for different h − Δh values (Fig. 8)",
         "style.double_support_ratio": "Foot height curves for different double-support spans (Fig. 9)",
@@ -395,8 +450,9 @@ def foot_heights_title(configs: Sequence[Config]) -> str:
 
 # --- summary table --------------------------------------------------------------------------------
 
-SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
-                   "hours_to_300", "eval_episodes", *metrics.METRIC_KEYS)
+STYLE_SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
+                   "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "eval_episodes",
+                   *metrics.METRIC_KEYS)
 
 
 def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
@@ -408,6 +464,7 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
             # The targets come from the config, so they show before any evaluation.
             mean = {**metrics.style_targets(run.config.style), **(run.metrics or {}).get("mean", {})}
             samples_to_success, seconds_to_success = metrics.first_success(run.episodes)
+            samples_to_walk, seconds_to_walk = first_walk(run.evaluations)
             rows.append({
                 "run": _relative(run.paths.root, root),
                 "comparison": group.label,
@@ -417,10 +474,23 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
                 "train_hours": run.episodes["wall_s"].max() / 3600 if len(run.episodes) else None,
                 "samples_to_300": samples_to_success,
                 "hours_to_300": seconds_to_success / 3600,
+                "samples_to_walk": samples_to_walk,
+                "hours_to_walk": seconds_to_walk / 3600,
+                "walks_at_end": bool(run.evaluations["walks"].iloc[-1]) if len(run.evaluations) else None,
                 "eval_episodes": len(run.metrics["episodes"]) if run.metrics else None,
                 **{key: mean.get(key) for key in metrics.METRIC_KEYS},
             })
-    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    return pd.DataFrame(rows, columns=list(STYLE_SUMMARY_COLUMNS))
+
+
+def first_walk(evaluations: pd.DataFrame) -> tuple[float, float]:
+    """(samples, training seconds) of the first evaluation during training that walked; NaN, NaN if none did."""
+    if evaluations.empty:
+        return float("nan"), float("nan")
+    walked = evaluations[evaluations["walks"].astype(bool)]
+    if walked.empty:
+        return float("nan"), float("nan")
+    return float(walked["timesteps"].iloc[0]), float(walked["wall_s"].iloc[0])
 
 
 def summary_markdown(table: pd.DataFrame) -> str:
@@ -436,8 +506,11 @@ def summary_markdown(table: pd.DataFrame) -> str:
              "| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.astype(object).itertuples(index=False)]
     lines += ["", "train_hours: training wall-clock until the last logged episode; samples_to_300 and hours_to_300: "
-              f"when the mean survival of the last {metrics.SUCCESS_WINDOW} episodes first reached "
-              f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark).",
+              f"when the mean survival of the last {metrics.RECENT_EPISODES} episodes first reached "
+              f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark). samples_to_walk and "
+              "hours_to_walk: the first evaluation during training (eval.csv) in which every episode lasted "
+              f"the whole episode and the velocity error was at most {metrics.WALK_VELOCITY_ERROR} m/s; "
+              "walks_at_end: whether the last one did.",
               "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
               "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
@@ -535,12 +608,14 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     progress = _read_log(paths.progress, "PPO statistics", [PROGRESS_SAMPLES]).rename(
         columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
+    evaluations = _read_log(paths.evaluations, "evaluations during training",
+                            ["timesteps", "wall_s", "walks", *(column for column, _, _ in EVALUATION_PANELS)])
     if episodes.empty and steps is None:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
     status = read_status(paths)
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
-    return RunData(paths, cfg, str(status.get("state", "")), samples, episodes, progress, steps, result)
+    return RunData(paths, cfg, str(status.get("state", "")), samples, episodes, progress, steps, result, evaluations)
 
 
 def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:
@@ -588,6 +663,10 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     if statistics:
         written += _save(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
                          folder / "ppo_statistics")
+    during = {g.label: [r.evaluations for r in g.runs if not r.evaluations.empty] for g in groups}
+    during = {label: frames for label, frames in during.items() if frames}
+    if during:
+        written += _save(evaluations_figure(during, configs[0].task.episode_steps, colors), folder / "evaluations")
     evaluated = {g.label: g.evaluation() for g in groups}
     evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
     if evaluated:

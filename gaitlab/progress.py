@@ -7,9 +7,10 @@ import shutil
 import sys
 import time
 
+from gaitlab.metrics import RECENT_EPISODES
+
 TERMINAL_INTERVAL_S = 0.5
 LOG_INTERVAL_S = 60.0
-RECENT_EPISODES = 64
 BAR_WIDTH = 24
 
 
@@ -22,10 +23,15 @@ class Progress:
         self._terminal = self.stream.isatty()
         self._interval = TERMINAL_INTERVAL_S if self._terminal else LOG_INTERVAL_S
         self._survival: collections.deque[int] = collections.deque(maxlen=RECENT_EPISODES)
+        self._evaluation = ""
         self._t0 = self._last_shown = time.monotonic()
 
     def episode(self, survival_steps: int) -> None:
         self._survival.append(survival_steps)
+
+    def evaluation(self, summary: str) -> None:
+        """Shows `summary` (the last evaluation's result) on every line from now on."""
+        self._evaluation = summary
 
     def update(self, done: int) -> None:
         self.done = done
@@ -45,6 +51,8 @@ class Progress:
                 f"ETA {_duration(eta)}")
         if self._survival:
             text += f", mean survival {self.mean_survival:.0f} steps"
+        if self._evaluation:
+            text += f", {self._evaluation}"
         if self._terminal:
             filled = round(BAR_WIDTH * fraction)
             text = f"[{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {text}"

@@ -27,7 +27,6 @@ from gaitlab.runs import open_run, write_atomic
 VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"
 MAX_SNAPSHOTS = 4
-FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
 
 
 def render(
@@ -95,15 +94,17 @@ def snapshot_steps(height: np.ndarray, contact: np.ndarray, limit: int = MAX_SNA
 
 def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None) -> list[Path]:
     # Imports MuJoCo, so only after MUJOCO_GL is settled.
-    from gaitlab import evaluate
+    from gaitlab.policies import load_policy
 
     paths = open_run(run)
     cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
-    policy = evaluate.load_policy(paths, cfg.train.device)
+    policy = load_policy(paths.root, cfg.train.device)
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
     env = gaitlab.make_env(cfg)
-    renderer = _open_renderer(env.model)
+    from gaitlab.envs.cassie import open_renderer
+
+    renderer = open_renderer(env.model)
     try:
         video = folder / VIDEO_FILE
         rows, poses = _write_video(env, policy, seed, renderer, video, fps=1.0 / cfg.sim.control_period)
@@ -112,18 +113,6 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None) 
         renderer.close()
         env.close()
     return [video, *snapshots]
-
-
-def _open_renderer(model) -> Any:
-    import mujoco
-
-    try:
-        return mujoco.Renderer(model, height=FRAME_HEIGHT, width=FRAME_WIDTH)
-    except Exception as error:  # the GL backends raise a variety of errors
-        backend = os.environ.get("MUJOCO_GL", "(unset: glfw)")
-        raise GaitlabError(f"MuJoCo could not open an OpenGL context (MUJOCO_GL={backend}: "
-                           f"{str(error).splitlines()[0] if str(error) else type(error).__name__}); headless, "
-                           "install OSMesa (libosmesa6) and set MUJOCO_GL=osmesa, or use MUJOCO_GL=egl") from None
 
 
 def _frame(renderer, env, shadows_and_reflections: bool) -> np.ndarray:

@@ -28,6 +28,8 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 
+STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep) and holds its jobs
+
 # The files of an evaluation folder (RUN/eval by default), written by gaitlab.evaluate.
 EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG = "steps.parquet", "metrics.json", "eval_config.yaml"
 
@@ -71,6 +73,16 @@ class RunPaths:
         return self.root / "eval"
 
     @property
+    def evaluations(self) -> Path:
+        """eval.csv: one row per evaluation during training."""
+        return self.root / "eval.csv"
+
+    @property
+    def best(self) -> Path:
+        """best/: the best policy that the evaluations during training found, loadable like a run."""
+        return self.root / "best"
+
+    @property
     def render(self) -> Path:
         return self.root / "render"
 
@@ -78,18 +90,54 @@ class RunPaths:
         return self.config.is_file()
 
 
-def new_run_name(group_choices: Iterable[str]) -> str:
-    """<choice>-<choice>-...-<timestamp>, e.g. clearance_0.20-forward-none-20261214-190102."""
-    return "-".join([*group_choices, datetime.now().strftime("%Y%m%d-%H%M%S")])
+def new_run_name(parts: Iterable[str]) -> str:
+    """<part>-<part>-...-<timestamp>, e.g. clearance_0.20-forward-none-seed0-20261214-190102."""
+    return "-".join([*parts, datetime.now().strftime("%Y%m%d-%H%M%S")])
 
 
-def create_run_folder(root: Path, name: str) -> RunPaths:
-    """A new, empty run folder; never reuses an existing one."""
-    path = Path(root) / name
-    if path.exists():
-        raise RunFolderError(f"{path} already exists; pick another run.name or continue it with resume={path}")
-    path.mkdir(parents=True)
-    return RunPaths(path)
+def create_run_folder(root: Path, name: str, unique: bool = False) -> RunPaths:
+    """A new, empty run folder, made atomically so that two processes never share one.
+
+    Args:
+        unique: on a clash, add -2, -3, ... to the name (for generated names) instead of refusing.
+
+    Raises:
+        RunFolderError: the folder exists and `unique` is false.
+    """
+    Path(root).mkdir(parents=True, exist_ok=True)
+    for attempt in range(1, 1000 if unique else 2):
+        path = Path(root) / (name if attempt == 1 else f"{name}-{attempt}")
+        try:
+            path.mkdir()
+            return RunPaths(path)
+        except FileExistsError:
+            continue
+    existing = RunPaths(Path(root) / name)
+    if being_trained(existing):
+        raise RunFolderError(f"{existing.root} already exists and process {read_status(existing)['pid']} is "
+                             "training it; pick another run.name")
+    raise RunFolderError(f"{existing.root} already exists; pick another run.name, or continue that run with "
+                         f"resume={existing.root}")
+
+
+HISTORY_FILE = "history.jsonl"
+
+
+def append_history(run: RunPaths, event: str, **fields: Any) -> None:
+    """Adds one line to the run's history.jsonl: when it was started, resumed or branched, and how."""
+    line = json.dumps({"event": event, "time": datetime.now().isoformat(timespec="seconds"),
+                       "command": command_line(), **fields}, default=str)
+    path = run.root / HISTORY_FILE
+    previous = path.read_text() if path.is_file() else ""
+    write_atomic(path, previous + line + "\n")
+
+
+def read_history(run: RunPaths) -> list[dict[str, Any]]:
+    """The run's history.jsonl, oldest first; [] for a run from before it existed."""
+    path = run.root / HISTORY_FILE
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
 def open_run(path: Path | str) -> RunPaths:
@@ -100,6 +148,22 @@ def open_run(path: Path | str) -> RunPaths:
     if not run.config.is_file():
         raise RunFolderError(f"{run.root}: not a gaitlab run (no config.yaml)")
     return run
+
+
+def checkpoint_path(run: RunPaths, timesteps: int) -> Path:
+    return run.checkpoints / f"step_{timesteps:012d}.zip"
+
+
+def checkpoint_timesteps(path: Path) -> int | None:
+    """The samples in a checkpoint's file name (step_<timesteps>.zip); None for another name."""
+    prefix, _, digits = Path(path).stem.partition("_")
+    return int(digits) if prefix == "step" and digits.isdigit() else None
+
+
+def checkpoints(run: RunPaths) -> list[tuple[int, Path]]:
+    """(timesteps, path) of a run's checkpoints, oldest first."""
+    found = ((checkpoint_timesteps(path), path) for path in run.checkpoints.glob("step_*.zip"))
+    return sorted((timesteps, path) for timesteps, path in found if timesteps is not None)
 
 
 # --- whole files --------------------------------------------------------------------------------

@@ -20,17 +20,15 @@ import pandas as pd
 import yaml
 
 from gaitlab.config import Config
-from gaitlab.errors import ConfigError, RunFolderError
+from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions, launch
-from gaitlab.progress import RECENT_EPISODES
-from gaitlab.runs import COMPLETED, RunPaths, command_line, read_csv, read_status, write_atomic
+from gaitlab.metrics import RECENT_EPISODES
+from gaitlab.runs import COMPLETED, STUDY_FILE, RunPaths, command_line, read_csv, read_status, write_atomic
 from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, override_key, parse_request
-from gaitlab.train import Interrupted, RunFailed
 
-STUDY_FILE, SUMMARY_FILE = "study.yaml", "summary.csv"
-FINAL_EPISODES = RECENT_EPISODES  # the summary's figures are means over each run's last 64 episodes
+SUMMARY_FILE = "summary.csv"
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
-SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
+STUDY_SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
 # Training samples/s with ppo=paper (16 envs x 256 steps, 512-512 nets), by sim option: stage (5)
 # of `gaitlab bench` and `gaitlab bench sim=fast` on an idle 2-core machine (docs/performance.md).
 MEASURED_SAMPLES_PER_SECOND = {"paper": 581.0, "fast": 1153.0}
@@ -121,7 +119,7 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
 def write_summary(folder: Path, jobs: list[Job], errors: dict[str, Optional[str]]) -> pd.DataFrame:
     """summary.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
     rows = [_summary_row(Path(folder) / job.name, job, errors.get(job.name)) for job in jobs]
-    summary = pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+    summary = pd.DataFrame(rows, columns=STUDY_SUMMARY_COLUMNS)
     write_atomic(Path(folder) / SUMMARY_FILE, summary.to_csv(index=False))
     return summary
 
@@ -178,9 +176,9 @@ def _summary_row(root: Path, job: Job, error: Optional[str]) -> dict[str, Any]:
 
 
 def _final_means(run: RunPaths) -> dict[str, float]:
-    """Means of the last FINAL_EPISODES episodes; NaN without episodes."""
+    """Means of the last RECENT_EPISODES episodes; NaN without episodes."""
     try:
-        episodes = read_csv(run.episodes).tail(FINAL_EPISODES) if run.episodes.is_file() else pd.DataFrame()
+        episodes = read_csv(run.episodes).tail(RECENT_EPISODES) if run.episodes.is_file() else pd.DataFrame()
     except RunFolderError:  # an unreadable log leaves its figures empty, not the summary unwritten
         episodes = pd.DataFrame()
     return {column: float(episodes[column].mean()) if column in episodes else math.nan for column in FINAL_COLUMNS}

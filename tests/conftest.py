@@ -12,9 +12,7 @@ if "MENAGERIE_ROOT" not in os.environ and SHARED_MENAGERIE.is_dir():
     os.environ["MENAGERIE_ROOT"] = str(SHARED_MENAGERIE)
 
 from gaitlab.config import compose  # noqa: E402
-
-# Small and quick, same algorithm: used wherever a test trains.
-TINY = ["ppo=tiny", "train.n_envs=4", "train.eval_episodes=0", "train.torch_threads=1"]
+from tests.helpers import TINY  # noqa: E402
 
 
 @pytest.fixture(scope="session")

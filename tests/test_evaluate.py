@@ -14,8 +14,9 @@ from gaitlab.config import compose, load
 from gaitlab.errors import RunFolderError
 from gaitlab.evaluate import STEP_COLUMNS, evaluate
 from gaitlab.runs import RunPaths
-from gaitlab.train import checkpoints, train
-from tests.conftest import TINY
+from gaitlab.runs import checkpoints
+from gaitlab.train import train
+from tests.helpers import TINY
 
 
 def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):

@@ -19,16 +19,18 @@ needs_gl = pytest.mark.skipif(
 
 @needs_gl
 def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
+    from gaitlab.envs import cassie  # after render() has settled MUJOCO_GL
+
     # This process has imported MuJoCo (the fixtures trained), so render runs in a child process.
     files = render.render(tiny_run, overrides=["task.episode_steps=6"])
     video, *snapshots = files
     assert video == tiny_run / "render" / "episode.mp4" and video.stat().st_size > 0
     frames = iio.imread(video)
-    assert frames.shape == (6, render.FRAME_HEIGHT, render.FRAME_WIDTH, 3) and frames.std() > 0
+    assert frames.shape == (6, cassie.FRAME_HEIGHT, cassie.FRAME_WIDTH, 3) and frames.std() > 0
     assert 1 <= len(snapshots) <= render.MAX_SNAPSHOTS
     for snapshot in snapshots:
         assert snapshot.name.startswith("left_foot_peak_t") and snapshot.parent == video.parent
-        assert iio.imread(snapshot).shape == (render.FRAME_HEIGHT, render.FRAME_WIDTH, 3)
+        assert iio.imread(snapshot).shape == (cassie.FRAME_HEIGHT, cassie.FRAME_WIDTH, 3)
 
 
 def test_cli_render_of_a_missing_run_is_one_line_with_exit_code_2():
@@ -57,3 +59,20 @@ def test_osmesa_is_chosen_only_without_a_display_or_a_choice(monkeypatch):
     monkeypatch.delenv("DISPLAY")
     monkeypatch.setenv("MUJOCO_GL", "egl")
     assert render.gl_environment() == {}
+
+
+def test_rendering_from_the_library_without_any_opengl_says_what_to_set_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    code = ("import gymnasium, gaitlab\n"
+            "env = gymnasium.make('gaitlab/CassieSine-v0', render_mode='rgb_array')\n"
+            "env.reset(seed=0)\n"
+            "try:\n    env.render()\nexcept gaitlab.errors.GaitlabError as error:\n    print(error)\n")
+    environment = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
+    environment["MUJOCO_GL"] = "glfw"  # a backend that needs a display, which there is not
+    result = subprocess.run([sys.executable, "-c", code], env=environment, capture_output=True, text=True,
+                            timeout=120, cwd=tmp_path)
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) == 1 and "set MUJOCO_GL=osmesa" in lines[0], (result.stdout, result.stderr)
+

@@ -10,12 +10,15 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+import gaitlab.train
 from gaitlab import config as config_module
 from gaitlab import launchers, runs, studies, sweep
 from gaitlab.cli import app
-from gaitlab.errors import ConfigError, RunFolderError
+from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions
-from gaitlab.train import EPISODE_COLUMNS, Interrupted, RunFailed
+from gaitlab.train import EPISODE_COLUMNS
+
+LOCAL = LaunchOptions("local")  # in this process, where the fakes below stand in for training
 
 # The tiny study: two variants x two seeds of a few thousand samples (sim=fast: 4x fewer
 # physics steps, to keep this file quick on two busy cores).
@@ -48,12 +51,13 @@ def test_study_overrides_come_first_and_seeds_default_to_the_studys():
 
 def test_every_shipped_study_composes():
     assert studies.available_studies() == ["ablation=imitation", "ablation=normalization", "command=paper",
-                                           "style=clearance", "style=double_support", "style=period"]
+                                           "recipe=screen", "style=clearance", "style=double_support", "style=period"]
     for spec in studies.available_studies():
         study = studies.load_study(spec)
         assert study.description
         configs = studies.compose_jobs(studies.expand(study))
-        distinct = {(cfg.style.name, cfg.command.name, cfg.ablation.name) for cfg in configs.values()}
+        distinct = {tuple((key, value) for key, value in config_module.flatten(cfg).items()
+                          if key != "train.seed" and not key.startswith("run.")) for cfg in configs.values()}
         assert len(distinct) == len(study.variants), spec
 
 
@@ -97,7 +101,7 @@ def test_malformed_study_files_are_one_line(tmp_path, monkeypatch, content, frag
 
 def test_a_bad_override_leaves_nothing_behind(tmp_path):
     with pytest.raises(ConfigError):
-        sweep.run_study(["ablation=normalization", "command.vx=fast", f"run.root={tmp_path}"])
+        sweep.run_study(["ablation=normalization", "command.vx=fast", f"run.root={tmp_path}"], LOCAL)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -162,7 +166,7 @@ class FakeTraining:
     def _finish(run, timesteps):
         log = runs.CsvLog(run.episodes, EPISODE_COLUMNS)
         for i in range(100):  # the summary must average the last 64 only
-            late = i >= 100 - sweep.FINAL_EPISODES
+            late = i >= 100 - sweep.RECENT_EPISODES
             log.append({"timesteps": i, "survival_steps": 50 if late else 10,
                         "imitation_nominal": 0.5 if late else 0.1, "performance": 0.25 if late else 0.0})
         log.close()
@@ -173,8 +177,9 @@ class FakeTraining:
 def fake(monkeypatch):
     def install(**kwargs):
         training = FakeTraining(**kwargs)
-        monkeypatch.setattr(launchers, "train", training.train)
-        monkeypatch.setattr(launchers, "resume", training.resume)
+        # launchers imports these from gaitlab.train when a job runs
+        monkeypatch.setattr(gaitlab.train, "train", training.train)
+        monkeypatch.setattr(gaitlab.train, "resume", training.resume)
         return training
     return install
 
@@ -187,14 +192,14 @@ def _study_folder(root: Path) -> Path:
 def test_a_failed_run_is_recorded_and_the_others_run(tmp_path, fake):
     training = fake(fail={"none-seed1"})
     with pytest.raises(RunFailed, match="1 of 4 runs did not complete \\(none-seed1\\).*resume="):
-        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"])
+        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     assert training.trained == RUN_NAMES
     folder = _study_folder(tmp_path)
     assert folder.name.startswith("ablation-normalization-")
     assert [job.name for job in sweep.read_jobs(folder)] == RUN_NAMES
     summary = pd.read_csv(folder / "summary.csv").set_index("run")
     assert list(summary.index) == RUN_NAMES
-    assert list(summary.columns) == sweep.SUMMARY_COLUMNS[1:]
+    assert list(summary.columns) == sweep.STUDY_SUMMARY_COLUMNS[1:]
     done = summary.loc["unnormalized-seed1"]
     assert (done.variant, done.seed, done.state, done.samples) == ("unnormalized", 1, "completed", 2048)
     assert (done.survival_steps, done.imitation_nominal, done.performance, done.wall_s) == (50, 0.5, 0.25, 12.3)
@@ -206,13 +211,13 @@ def test_a_failed_run_is_recorded_and_the_others_run(tmp_path, fake):
 def test_resume_skips_completed_runs_and_resumes_the_others(tmp_path, fake):
     fake(fail={"none-seed1"})
     with pytest.raises(RunFailed):
-        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"])
+        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     folder = _study_folder(tmp_path)
     runs.write_status(runs.RunPaths(folder / "unnormalized-seed0"), runs.INTERRUPTED, timesteps=512)
     plan = sweep.dry_run([*TINY_STUDY, f"resume={folder}"])
     assert "train.seed=0  [1,536 samples to train]" in plan and "cost: 3,584 samples" in plan
     training = fake()
-    assert sweep.run_study([*TINY_STUDY, f"resume={folder}"]) == folder
+    assert sweep.run_study([*TINY_STUDY, f"resume={folder}"], LOCAL) == folder
     assert training.trained == ["none-seed1"]  # it failed before making its folder
     assert training.resumed == ["unnormalized-seed0"]
     assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
@@ -226,9 +231,9 @@ def test_an_interruption_stops_the_study_with_a_summary_and_the_way_to_continue(
             raise Interrupted("interrupted at 0 samples")  # what train() raises on SIGINT
         return FakeTraining.train(training, cfg)
 
-    monkeypatch.setattr(launchers, "train", interrupted_second)
+    monkeypatch.setattr(gaitlab.train, "train", interrupted_second)
     with pytest.raises(Interrupted, match="study interrupted; .*continue with: gaitlab sweep .* resume="):
-        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"])
+        sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     assert training.trained == RUN_NAMES[:1]
     summary = pd.read_csv(_study_folder(tmp_path) / "summary.csv")
     assert list(summary.state) == ["completed", "not started", "not started", "not started"]
@@ -236,13 +241,13 @@ def test_an_interruption_stops_the_study_with_a_summary_and_the_way_to_continue(
 
 def test_resume_of_another_study_or_other_overrides_is_refused(tmp_path, fake):
     fake()
-    folder = sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"])
+    folder = sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     with pytest.raises(RunFolderError, match="differ; repeat the command"):
         sweep.run_study([*TINY_STUDY[:-1], "seeds=1", f"resume={folder}"])
     with pytest.raises(RunFolderError, match="has other overrides"):
-        sweep.run_study([*TINY_STUDY, "sim=fast", f"resume={folder}"])
+        sweep.run_study([*TINY_STUDY, "sim=fast", f"resume={folder}"], LOCAL)
     with pytest.raises(RunFolderError, match="not a gaitlab study folder"):
-        sweep.run_study([*TINY_STUDY, f"resume={tmp_path}"])
+        sweep.run_study([*TINY_STUDY, f"resume={tmp_path}"], LOCAL)
 
 
 def test_cli_forwards_arguments_and_options_to_one_library_call(monkeypatch, tmp_path):
@@ -286,7 +291,7 @@ def _check_complete_study(folder: Path, names: list[str]) -> None:
 
 @pytest.mark.slow
 def test_tiny_study_through_the_local_launcher(tmp_path):
-    folder = sweep.run_study([*TINY_STUDY, "train.torch_threads=1", f"run.root={tmp_path}"])
+    folder = sweep.run_study([*TINY_STUDY, "train.torch_threads=1", f"run.root={tmp_path}"], LOCAL)
     _check_complete_study(folder, RUN_NAMES)
 
 

@@ -14,7 +14,9 @@ import pytest
 from gaitlab import runs
 from gaitlab.config import compose, load
 from gaitlab.envs.cassie import CassieSineEnv
-from gaitlab.train import RunFailed, checkpoints, resume, train
+from gaitlab.errors import RunFailed
+from gaitlab.runs import checkpoints
+from gaitlab.train import resume, train
 
 EPISODE_COLUMNS = {"timesteps", "survival_steps", "imitation_nominal", "imitation", "performance", "return",
                    "terminated", "truncated"}
@@ -97,7 +99,7 @@ def _gaitlab(*args, cwd):
 @pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_real_signal_checkpoints_and_resume_finishes(tmp_path, signum):
-    from tests.conftest import TINY
+    from tests.helpers import TINY
 
     args = [*TINY, "train.total_timesteps=200000", "run.name=sig", f"run.root={tmp_path}"]
     process = _gaitlab("train", *args, cwd=tmp_path)
@@ -119,7 +121,7 @@ def test_a_real_signal_checkpoints_and_resume_finishes(tmp_path, signum):
 
 
 def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
-    from tests.conftest import TINY
+    from tests.helpers import TINY
 
     process = _gaitlab("train", *TINY, "style=clearance_0.20", "train.total_timesteps=512", f"run.root={tmp_path}",
                        cwd=tmp_path)
@@ -165,19 +167,22 @@ def test_kl_adaptive_learning_rate_option_follows_the_updates_kl(tiny_overrides)
     assert PPO.load(run.model).learning_rate.value == pytest.approx(rates[-1] / 1.5 if kls[-1] > 2e-4 else rates[-1])
 
 
-def test_resume_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_rate(tiny_overrides):
+def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_rate(tiny_overrides):
     from stable_baselines3 import PPO
 
-    from gaitlab.train import KLAdaptiveRate
+    from gaitlab.callbacks import KLAdaptiveRate
+    from gaitlab.train import branch
 
     run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "run.name=switch"]))
     assert PPO.load(run.model).learning_rate == pytest.approx(3e-4)
-    resume(run.root, ["train.total_timesteps=2048", "ppo.desired_kl=0.0001"])
-    rates = runs.read_csv(run.progress).dropna(subset=["train/approx_kl"])
+    branched = branch(checkpoints(run)[-1][1], ["train.total_timesteps=2048", "ppo.desired_kl=0.0001"])
+    rates = runs.read_csv(branched.progress).dropna(subset=["train/approx_kl"])
     resumed = rates[rates["time/total_timesteps"] > 1024]["train/learning_rate"].to_numpy()
-    assert isinstance(PPO.load(run.model).learning_rate, KLAdaptiveRate)
+    assert isinstance(PPO.load(branched.model).learning_rate, KLAdaptiveRate)
     assert resumed.min() < 3e-4  # the tiny nets' KL is far above 1e-4, so the rate shrank
-    assert load(run.config).ppo.desired_kl == pytest.approx(1e-4)
+    assert load(branched.config).ppo.desired_kl == pytest.approx(1e-4)
+    assert runs.read_history(branched)[0]["changed"] == {"ppo.desired_kl": [None, 1e-4],
+                                                         "run.name": ["switch", "switch-from-1024"]}
 
 
 def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it_was(tiny_overrides):

@@ -14,6 +14,10 @@ max_grad_norm: 0.5
 # Not an SB3 argument, and off in the paper: when set, the learning rate adapts after each update
 # so that the update's mean approx_kl stays near it (docs/results.md, "PPO's step size").
 desired_kl: null
+# SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
+# argument; gaitlab/normalization.py).
+target_kl: null
+normalize_observations: false
 policy_kwargs:
   net_arch:
     pi: [512, 512]

@@ -11,6 +11,10 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 desired_kl: null
+# SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
+# argument; gaitlab/normalization.py).
+target_kl: null
+normalize_observations: false
 policy_kwargs:
   net_arch:
     pi: [32, 32]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -11,6 +12,7 @@ import numpy as np
 
 from gaitlab import reference, reward
 from gaitlab.config import Config, compose
+from gaitlab.errors import GaitlabError
 from gaitlab.envs.robot import CassieLayout, build_model, instability_count
 
 OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
@@ -173,7 +175,7 @@ class CassieSineEnv(gym.Env):
 
     def render(self):
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, height=480, width=640)
+            self._renderer = open_renderer(self.model)
         self._renderer.update_scene(self.data, self.tracking_camera())
         return self._renderer.render()
 
@@ -275,3 +277,22 @@ class CassieSineEnv(gym.Env):
             "truncated": truncated,
             "termination": cause,
         }
+
+
+FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
+
+
+def open_renderer(model: mujoco.MjModel) -> mujoco.Renderer:
+    """MuJoCo's offscreen renderer, or one line saying which OpenGL backend to set.
+
+    MuJoCo picks its backend (MUJOCO_GL) when it is first imported, so a library user on a machine
+    without a display has to set it before importing anything that imports MuJoCo.
+    """
+    try:
+        return mujoco.Renderer(model, height=FRAME_HEIGHT, width=FRAME_WIDTH)
+    except Exception as error:  # the GL backends raise a variety of errors
+        backend = os.environ.get("MUJOCO_GL", "(unset: glfw)")
+        raise GaitlabError(f"MuJoCo could not open an OpenGL context (MUJOCO_GL={backend}: "
+                           f"{str(error).splitlines()[0] if str(error) else type(error).__name__}); without a "
+                           "display, install OSMesa (libosmesa6) and set MUJOCO_GL=osmesa (or egl) before Python "
+                           "imports mujoco") from None

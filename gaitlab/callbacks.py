@@ -1,0 +1,295 @@
+"""The callbacks of a training run: logs, checkpoints, evaluations, signals, torch settings, step size."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import threading
+import time
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import KVWriter
+
+import gaitlab
+from gaitlab.config import Config, default_threads
+from gaitlab.progress import Progress
+from gaitlab.runs import CsvLog, RunPaths, read_csv, write_atomic
+
+
+class Clock:
+    """Training wall-clock seconds, continued across resumptions."""
+
+    def __init__(self, offset: float):
+        self._start = time.monotonic() - offset
+
+    def now(self) -> float:
+        return time.monotonic() - self._start
+
+
+class StopFlag:
+    """SIGINT/SIGTERM set a flag that the training loop checks at its next step."""
+
+    def __init__(self):
+        self.signal_name: str | None = None
+
+    def _handle(self, signum, frame) -> None:
+        if self.signal_name is not None:  # a second signal: stop now
+            raise KeyboardInterrupt
+        self.signal_name = signal.Signals(signum).name
+
+    @contextmanager
+    def installed(self) -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        previous = {s: signal.signal(s, self._handle) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+
+
+class StopOnSignal(BaseCallback):
+    def __init__(self, flag: StopFlag):
+        super().__init__()
+        self.flag = flag
+
+    def _on_step(self) -> bool:
+        return self.flag.signal_name is None
+
+
+class TorchSettings(BaseCallback):
+    """How torch runs during training (measured: docs/performance.md).
+
+    One torch thread while collecting (a batch of 16 observations is too small to split, and the
+    physics threads need the cores), train.torch_threads for the update. Denormal floats are
+    flushed to zero: Adam's second-moment estimates of rarely used weights decay into the
+    denormal range over a long run, which made the update twice as slow.
+    """
+
+    def __init__(self, cfg: Config):
+        super().__init__()
+        self.update = cfg.train.torch_threads or default_threads()
+
+    def _on_training_start(self) -> None:
+        torch.set_flush_denormal(True)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        torch.set_num_threads(1)
+
+    def _on_rollout_end(self) -> None:
+        torch.set_num_threads(self.update)
+
+
+class KLAdaptiveRate:
+    """A learning rate (an SB3 schedule) that `KLAdaptiveLearningRate` changes between updates.
+
+    It is the model's `learning_rate`, so checkpoints keep its current value.
+    """
+
+    def __init__(self, value: float):
+        self.value = value
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.value
+
+
+class KLAdaptiveLearningRate(BaseCallback):
+    """rsl_rl's KL-adaptive step size, applied once per update (`ppo.desired_kl`, off in the paper).
+
+    After each update, the learning rate shrinks by 1.5x when the update's mean approx_kl exceeded
+    twice `desired_kl` and grows by 1.5x when it stayed under half of it, within [1e-5, 1e-2].
+    """
+
+    FACTOR, BOUNDS = 1.5, (1e-5, 1e-2)
+
+    def __init__(self, desired_kl: float):
+        super().__init__()
+        self.desired_kl = desired_kl
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        kl = self.model.logger.name_to_value.get("train/approx_kl")
+        rate = self.model.learning_rate
+        if kl is None or not isinstance(rate, KLAdaptiveRate):
+            return
+        if kl > 2 * self.desired_kl:
+            rate.value = max(self.BOUNDS[0], rate.value / self.FACTOR)
+        elif kl < self.desired_kl / 2:
+            rate.value = min(self.BOUNDS[1], rate.value * self.FACTOR)
+
+
+class EpisodeLogger(BaseCallback):
+    """One episodes.csv row per finished episode, from the env's `info["episode"]`."""
+
+    def __init__(self, log: CsvLog, clock: Clock, progress: Progress):
+        super().__init__()
+        self.log, self.clock, self.progress = log, clock, progress
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            episode = info.get("episode")
+            if episode is not None:
+                self.log.append({"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3), **episode})
+                self.progress.episode(episode["survival_steps"])
+        self.progress.update(self.num_timesteps)
+        return True
+
+
+class Checkpointer(BaseCallback):
+    """Calls `save` every `every` samples (at the start of a rollout, so a checkpoint holds whole updates)."""
+
+    def __init__(self, save: Callable[[], None], every: int):
+        super().__init__()
+        self.save, self.every = save, every
+        self._next: int | None = None
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        if self._next is None:
+            self._next = (self.num_timesteps // self.every + 1) * self.every
+        elif self.num_timesteps >= self._next:
+            self.save()
+            self._next = (self.num_timesteps // self.every + 1) * self.every
+
+
+class ProgressWriter(KVWriter):
+    """SB3's logger output as append-only rows of progress.csv."""
+
+    def __init__(self, log: CsvLog):
+        self.log = log
+
+    def write(self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]], step: int = 0) -> None:
+        self.log.append({key: _plain(value) for key, value in key_values.items()})
+
+    def close(self) -> None:
+        pass
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
+EVAL_COLUMNS = ["timesteps", "wall_s", "survival_steps", "survival_min", "velocity_error", "clearance",
+                "stride_period", "imitation_rmse", "walks", "eval_s"]
+EVAL_SEED = 1_000_000  # evaluation episode i resets with seed EVAL_SEED + i, a seed no training env gets
+BEST_CONFIG, BEST_EVALUATION = "config.yaml", "evaluation.json"
+
+
+class PeriodicEvaluation(BaseCallback):
+    """Every `train.eval_every` samples and at the end: deterministic episodes and a row of eval.csv.
+
+    Keeps the best policy so far in RUN/best/ (policy-only model.zip, the run's config.yaml and the
+    evaluation that chose it): one that walks beats one that does not, then the lower velocity
+    error; before any walks, the longer mean survival. Asks training to stop once
+    `train.stop_after_walking` evaluations in a row walked.
+    """
+
+    def __init__(self, cfg: Config, run: RunPaths, clock: "Clock", progress: Progress):
+        super().__init__()
+        self.cfg, self.run, self.clock, self.progress = cfg, run, clock, progress
+        self.every = cfg.train.eval_every
+        self.seeds = [EVAL_SEED + i for i in range(cfg.train.eval_episodes_during)]
+        history = read_csv(run.evaluations) if run.evaluations.is_file() else None
+        self.log = CsvLog(run.evaluations, EVAL_COLUMNS)
+        self.last = int(history["timesteps"].iloc[-1]) if history is not None and len(history) else -1
+        self.streak = _trailing_true(history["walks"]) if history is not None and len(history) else 0
+        self.best = _best_score(run.best / BEST_EVALUATION)
+        self._env = None
+        self._next: int | None = None
+        self._stop = False
+
+    def _on_step(self) -> bool:
+        return not self._stop
+
+    def _on_rollout_start(self) -> None:
+        if self._next is None:
+            self._next = (self.num_timesteps // self.every + 1) * self.every
+        elif self.num_timesteps >= self._next:
+            self._next = (self.num_timesteps // self.every + 1) * self.every
+            self.evaluate()
+
+    def _on_training_end(self) -> None:
+        # A stop asked for ends training one env step later, with the policy just evaluated.
+        if self.num_timesteps != self.last and not self._stop:
+            self.evaluate()
+        self.log.close()
+        if self._env is not None:
+            self._env.close()
+
+    def evaluate(self) -> None:
+        from gaitlab import metrics
+        from gaitlab.evaluate import rollouts
+
+        started = time.monotonic()
+        if self._env is None:
+            self._env = gaitlab.make_env(self.cfg)
+        steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
+        result = metrics.summarize(steps, self.cfg.style)
+        walked = metrics.walks(result, self.cfg.task.episode_steps)
+        mean = result["mean"]
+        row = {"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3),
+               "survival_steps": mean["survival_steps"],
+               "survival_min": min(e["survival_steps"] for e in result["episodes"]),
+               **{key: mean[key] for key in ("velocity_error", "clearance", "stride_period", "imitation_rmse")},
+               "walks": walked, "eval_s": round(time.monotonic() - started, 3)}
+        self.log.append(row)
+        self.last = self.num_timesteps
+        self.streak = self.streak + 1 if walked else 0
+        score = _score(walked, mean["survival_steps"], mean["velocity_error"])
+        if score > self.best:
+            self.best = score
+            self._keep_best(row, result)
+        self.progress.evaluation(f"eval {row['survival_steps']:.0f}/{self.cfg.task.episode_steps} steps, "
+                                 f"{mean['velocity_error']:.2f} m/s{' walks' if walked else ''}")
+        if self.cfg.train.stop_after_walking and self.streak >= self.cfg.train.stop_after_walking:
+            self._stop = True
+
+    def _keep_best(self, row: dict[str, Any], result: dict[str, Any]) -> None:
+        from gaitlab import config as config_module
+        from gaitlab import metrics
+        from gaitlab.policies import MODEL_FILE, save_policy
+
+        save_policy(self.model.policy, self.run.best / MODEL_FILE, self.num_timesteps)
+        config_module.save(self.cfg, self.run.best / BEST_CONFIG)
+        write_atomic(self.run.best / BEST_EVALUATION, metrics.to_json({"evaluation": row, **result}))
+
+
+def _score(walked: bool, survival: float, velocity_error: float) -> tuple[int, float]:
+    """Higher is better: walking first, then low velocity error; before that, long survival."""
+    if walked:
+        return 1, -velocity_error
+    return 0, survival if math.isfinite(survival) else -math.inf
+
+
+def _best_score(path) -> tuple[int, float]:
+    """The score of the best/ policy kept so far (a resumed run goes on from it); lowest if none."""
+    try:
+        row = json.loads(path.read_text())["evaluation"]
+        return _score(bool(row["walks"]), row["survival_steps"], row["velocity_error"] or math.inf)
+    except (OSError, ValueError, KeyError, TypeError):
+        return -1, -math.inf
+
+
+def _trailing_true(values) -> int:
+    count = 0
+    for value in reversed(list(values)):
+        if not value:
+            break
+        count += 1
+    return count

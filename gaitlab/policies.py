@@ -1,0 +1,112 @@
+"""Policies on disk: which file a path means, loading it as an SB3 policy, saving one without optimizer state.
+
+Two kinds of file hold a policy. A training checkpoint (RUN/checkpoints/step_N.zip, RUN/model.zip)
+is an SB3 PPO archive: the policy, its optimizer state and the algorithm's data, so that training
+resumes exactly. A policy file (RUN/best/model.zip, assets/policies/NAME/model.zip) holds the
+policy alone, in the layout of SB3's `BasePolicy.save`, plus the samples it was trained on: a
+third of the size. Either loads as an SB3 `ActorCriticPolicy`, whose `predict` takes the env's raw
+observations (any observation normalization is inside it, gaitlab/normalization.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import sys
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.policies import ActorCriticPolicy
+
+from gaitlab.errors import RunFolderError
+from gaitlab.runs import RunPaths, checkpoints, write_atomic
+
+MODEL_FILE = "model.zip"
+_NO_SCHEDULE = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
+
+
+@dataclass(frozen=True)
+class PolicySource:
+    """Which file a loaded policy came from: for eval's provenance."""
+
+    path: Path
+    timesteps: Optional[int]
+    sha256: str
+
+    def as_dict(self) -> dict:
+        return {"path": str(self.path), "timesteps": self.timesteps, "sha256": self.sha256}
+
+
+def load_policy(path: Path | str, device: str = "cpu") -> ActorCriticPolicy:
+    """The policy in `path`: a run folder, a run's best/ folder, a shipped policy folder
+    (assets/policies/NAME) or a model file; see `load`."""
+    return load(path, device)[0]
+
+
+def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, PolicySource]:
+    """The policy in `path` and which file it came from.
+
+    A folder means its model.zip; a run folder without one (still training, or interrupted) means
+    its newest readable checkpoint, which is said on stderr.
+
+    Raises:
+        RunFolderError: no such path, or nothing readable in it.
+    """
+    path = Path(path)
+    if path.is_file():
+        return _load_file(path, device)
+    if not path.is_dir():
+        raise RunFolderError(f"{path}: no such run folder or model file")
+    model = path / MODEL_FILE
+    if model.is_file():
+        return _load_file(model, device)
+    for _, checkpoint in reversed(checkpoints(RunPaths(path))):
+        try:
+            loaded = _load_file(checkpoint, device)
+        except RunFolderError as error:
+            print(f"gaitlab: skipping {error}", file=sys.stderr)
+            continue
+        print(f"gaitlab: {path} has no {MODEL_FILE} yet; using its newest checkpoint {checkpoint.name}",
+              file=sys.stderr)
+        return loaded
+    raise RunFolderError(f"{path}: no {MODEL_FILE} or readable checkpoint in it yet")
+
+
+def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
+    """Writes the policy alone (no optimizer state) atomically, loadable by `load`."""
+    buffer = io.BytesIO()
+    torch.save({"state_dict": policy.state_dict(), "data": policy._get_constructor_parameters(),
+                "timesteps": int(timesteps)}, buffer)
+    write_atomic(path, buffer.getvalue())
+
+
+def _load_file(path: Path, device: str) -> tuple[ActorCriticPolicy, PolicySource]:
+    content = path.read_bytes()
+    source = PolicySource(path, None, hashlib.sha256(content).hexdigest())
+    try:
+        if _is_algorithm_archive(content):
+            # The step-size schedule is for training only; not unpickling it keeps old archives loadable.
+            model = PPO.load(io.BytesIO(content), device=device, custom_objects=_NO_SCHEDULE)
+            return model.policy, PolicySource(path, int(model.num_timesteps), source.sha256)
+        saved = torch.load(io.BytesIO(content), map_location=device, weights_only=False)
+        policy = ActorCriticPolicy(**saved["data"])
+        policy.load_state_dict(saved["state_dict"])
+        return policy.to(device), PolicySource(path, saved.get("timesteps"), source.sha256)
+    except Exception as error:  # a torn, foreign or incompatible file
+        raise RunFolderError(f"{path}: not a readable policy ({type(error).__name__}: "
+                             f"{str(error).splitlines()[0] if str(error) else ''})") from None
+
+
+def _is_algorithm_archive(content: bytes) -> bool:
+    """Whether the bytes are an SB3 algorithm archive (a zip with "data"), not a torch-saved policy."""
+    try:
+        with zipfile.ZipFile(io.BytesIO(content)) as archive:
+            names = archive.namelist()
+    except zipfile.BadZipFile:
+        return False
+    return "data" in names and "policy.pth" in names

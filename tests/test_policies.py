@@ -1,0 +1,54 @@
+"""Policy files: what a path means, policy-only files, and unreadable ones."""
+
+import shutil
+import zipfile
+
+import numpy as np
+import pytest
+
+import gaitlab
+from gaitlab import policies, runs
+from gaitlab.errors import RunFolderError
+
+
+def _actions(policy, seed=0):
+    obs = np.random.default_rng(seed).normal(size=(8, 43)).astype(np.float32)
+    return policy.predict(obs, deterministic=True)[0]
+
+
+def test_a_policy_only_file_acts_like_the_checkpoint_it_came_from_without_optimizer_state(trained_run, tmp_path):
+    policy, source = policies.load(trained_run / "model.zip")
+    assert source.timesteps == runs.read_status(runs.RunPaths(trained_run))["timesteps"]
+    policies.save_policy(policy, tmp_path / "model.zip", source.timesteps)
+    again, copied = policies.load(tmp_path)
+    np.testing.assert_array_equal(_actions(again), _actions(policy))
+    assert copied.timesteps == source.timesteps and copied.sha256 != source.sha256
+    with zipfile.ZipFile(trained_run / "model.zip") as archive:
+        assert "policy.optimizer.pth" in archive.namelist()
+    assert (tmp_path / "model.zip").stat().st_size < 0.7 * (trained_run / "model.zip").stat().st_size
+
+
+def test_the_library_loader_takes_a_run_folder(trained_run):
+    np.testing.assert_array_equal(_actions(gaitlab.load_policy(trained_run)),
+                                  _actions(policies.load_policy(trained_run / "model.zip")))
+
+
+def test_a_run_without_model_zip_uses_its_newest_readable_checkpoint_and_says_so(tiny_run, capsys):
+    (tiny_run / "model.zip").unlink()
+    found = runs.checkpoints(runs.RunPaths(tiny_run))
+    _, source = policies.load(tiny_run)
+    assert source.path == found[-1][1]
+    assert f"using its newest checkpoint {found[-1][1].name}" in capsys.readouterr().err
+
+
+def test_a_torn_file_is_one_clear_error(tmp_path, trained_run):
+    torn = tmp_path / "model.zip"
+    torn.write_bytes((trained_run / "model.zip").read_bytes()[:5000])
+    with pytest.raises(RunFolderError, match="not a readable policy"):
+        policies.load(torn)
+    with pytest.raises(RunFolderError, match="no such run folder or model file"):
+        policies.load(tmp_path / "missing")
+    empty = tmp_path / "empty"
+    shutil.copytree(trained_run, empty, ignore=shutil.ignore_patterns("model.zip", "checkpoints"))
+    with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
+        policies.load(empty)
