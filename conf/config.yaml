@@ -4,8 +4,8 @@ defaults:
   - style: paper
   - command: forward
   - ablation: none
-  - ppo: paper
-  - sim: paper
+  - ppo: stable                 # gaitlab's recipe; ppo=paper sim=paper is the paper's algorithm exactly
+  - sim: fast
   - robot: cassie
   - _self_
 
@@ -19,7 +19,7 @@ task:
   penalize_vertical_velocity: false  # true: the authors' code adds v_z^2 to the velocity error (eq. 5)
 
 train:
-  total_timesteps: 40000000    # the authors' script
+  total_timesteps: 8000000     # the recipe walks within 2-3 M samples (docs/results.md); the authors' script: 4e7
   seed: 0
   n_envs: 16
   threads: null                # physics threads; null = all cores

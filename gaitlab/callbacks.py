@@ -18,7 +18,7 @@ from stable_baselines3.common.logger import KVWriter
 import gaitlab
 from gaitlab.config import Config, default_threads
 from gaitlab.progress import Progress
-from gaitlab.runs import CsvLog, RunPaths, read_csv, write_atomic
+from gaitlab.runs import RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 
 
 class Clock:
@@ -145,6 +145,25 @@ class EpisodeLogger(BaseCallback):
                 self.progress.episode(episode["survival_steps"])
         self.progress.update(self.num_timesteps)
         return True
+
+
+class StatusUpdater(BaseCallback):
+    """Keeps status.json's samples and wall time current between checkpoints, at most every STATUS_INTERVAL_S."""
+
+    STATUS_INTERVAL_S = 30.0
+
+    def __init__(self, run: RunPaths, clock: Clock):
+        super().__init__()
+        self.run, self.clock = run, clock
+        self._last = time.monotonic()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        if time.monotonic() - self._last >= self.STATUS_INTERVAL_S:
+            self._last = time.monotonic()
+            write_status(self.run, RUNNING, timesteps=self.num_timesteps, wall_s=round(self.clock.now(), 3))
 
 
 class Checkpointer(BaseCallback):

@@ -262,6 +262,13 @@ def overrides_of(cfg: Config) -> dict[str, Any]:
     return {key: after for key, (_, after) in changed_keys(compose(options), cfg).items()}
 
 
+def experiment(cfg: Config, seed: bool = True) -> dict[str, Any]:
+    """`flatten(cfg)` without what does not make another experiment: EXPERIMENT_NEUTRAL_KEYS, run.*
+    and, unless `seed`, train.seed (runs that differ only in it are repeats)."""
+    return {key: value for key, value in flatten(cfg).items()
+            if key not in EXPERIMENT_NEUTRAL_KEYS and not key.startswith("run.") and (seed or key != "train.seed")}
+
+
 def _frozen(value: Any) -> Any:
     return tuple(_frozen(item) for item in value) if isinstance(value, list) else value
 

@@ -24,7 +24,7 @@ from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
 from gaitlab import metrics, reference
-from gaitlab.config import EXPERIMENT_NEUTRAL_KEYS, GROUPS, Config, StyleConfig
+from gaitlab.config import GROUPS, Config, StyleConfig
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.runs import EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
 
@@ -49,8 +49,6 @@ PPO_STATISTICS = (
     ("train/learning_rate", "learning rate", True),
 )
 PROGRESS_SAMPLES = "time/total_timesteps"
-# Config keys that do not make two runs different experiments (the seed makes them repeats).
-NOT_COMPARED = frozenset({*EXPERIMENT_NEUTRAL_KEYS, "train.seed", "run.name", "run.root"})
 # (eval.csv column, axis label, the line a walking policy stays on the right side of) of the evaluations figure.
 EVALUATION_PANELS = (
     ("survival_steps", "evaluation survival steps (mean)", None),
@@ -375,9 +373,9 @@ def _lettered(items: Iterable[Any]) -> Iterator[tuple[str, Any]]:
 def comparisons(runs: Sequence[RunData]) -> list[Comparison]:
     """Runs grouped into comparisons, sorted by label.
 
-    Runs are repeats of one comparison only when their whole configs are equal apart from
-    NOT_COMPARED keys (the seed above all). A label names what differs between the comparisons:
-    a config group's option (e.g. ``clearance_0.20``) stands for that group's values where it
+    Runs are repeats of one comparison only when their whole configs are equal apart from what
+    `gaitlab.config.experiment` leaves out (the seed above all). A label names what differs
+    between the comparisons: a config group's option (e.g. ``clearance_0.20``) stands for that group's values where it
     settles them; any other difference shows as ``key=value``; when nothing differs, the label is
     ``<style>, <command>, <ablation>``.
     """
@@ -392,7 +390,7 @@ def comparisons(runs: Sequence[RunData]) -> list[Comparison]:
 
 def comparison_labels(configs: Sequence[Config]) -> list[str]:
     """One label per config (see `comparisons`); different configs get different labels."""
-    flat = [_compared(cfg) for cfg in configs]
+    flat = [config_module.experiment(cfg, seed=False) for cfg in configs]
     varying = _varying_keys(flat)
     names = {key for key in varying if key.endswith(".name") and key.split(".")[0] in GROUPS}
     shown = sorted((key for key in varying if key in names or not _settled_by_name(key, names, flat)),
@@ -413,12 +411,8 @@ def _settled_by_name(key: str, names: set[str], flat: Sequence[dict[str, Any]]) 
     return all(len(seen) == 1 for seen in values.values())
 
 
-def _compared(cfg: Config) -> dict[str, Any]:
-    return {key: value for key, value in config_module.flatten(cfg).items() if key not in NOT_COMPARED}
-
-
 def _experiment_key(cfg: Config) -> tuple:
-    return tuple(sorted(_compared(cfg).items(), key=lambda item: item[0]))
+    return tuple(sorted(config_module.experiment(cfg, seed=False).items(), key=lambda item: item[0]))
 
 
 def _varying_keys(flat: Sequence[dict[str, Any]]) -> list[str]:
@@ -428,7 +422,7 @@ def _varying_keys(flat: Sequence[dict[str, Any]]) -> list[str]:
 
 def learning_title(configs: Sequence[Config]) -> str:
     """The paper's title for learning curves that compare these configs."""
-    varying = _varying_keys([_compared(cfg) for cfg in configs])
+    varying = _varying_keys([config_module.experiment(cfg, seed=False) for cfg in configs])
     if any(key.startswith("ablation.") for key in varying):
         return "Learning curves for ablation studies of imitation and normalization (Fig. 11)"
     if any(key.startswith("command.") for key in varying):
@@ -438,7 +432,7 @@ def learning_title(configs: Sequence[Config]) -> str:
 
 def foot_heights_title(configs: Sequence[Config]) -> str:
     """The paper's title for foot-height curves that compare these configs' styles."""
-    varying = set(_varying_keys([_compared(cfg) for cfg in configs]))
+    varying = set(_varying_keys([config_module.experiment(cfg, seed=False) for cfg in configs]))
     titles = {
         "style.clearance": "Foot height curves for different h − Δh values (Fig. 8)",
         "style.double_support_ratio": "Foot height curves for different double-support spans (Fig. 9)",
@@ -615,7 +609,9 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
         return None
     status = read_status(paths)
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
-    return RunData(paths, cfg, str(status.get("state", "")), samples, episodes, progress, steps, result, evaluations)
+    # A shipped policy (assets/policies/NAME) has a model but no status of a run in progress.
+    state = str(status.get("state", "policy" if paths.model.is_file() else ""))
+    return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations)
 
 
 def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:

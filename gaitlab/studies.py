@@ -76,6 +76,7 @@ class Request:
     seeds: Optional[int] = None  # seeds=N: seeds 0..N-1, replacing the study's
     resume: Optional[Path] = None  # resume=DIR: an existing study folder
     root: Optional[Path] = None  # run.root=DIR: where the study folder goes (default: the config's)
+    reuse: tuple[Path, ...] = ()  # reuse=RUN (repeatable): finished runs to import as the jobs they equal
 
 
 def studies_dir() -> Path:
@@ -89,14 +90,14 @@ def available_studies() -> list[str]:
 
 
 def parse_request(args: list[str] | tuple[str, ...]) -> Request:
-    """Splits `KIND=NAME [OVERRIDES] [seeds=N] [resume=DIR]` (the first argument always names the study).
+    """Splits `KIND=NAME [OVERRIDES] [seeds=N] [resume=DIR] [reuse=RUN ...]` (the first argument always names the study).
 
     run.root=DIR places the study folder rather than each run, so it is not one of the jobs' overrides.
     """
     if not args:
         raise ConfigError(f"name a study as KIND=NAME; available: {', '.join(available_studies())}")
     study, *rest = args
-    sweep_level = {"seeds": [], "resume": [], "run.root": []}
+    sweep_level = {"seeds": [], "resume": [], "run.root": [], "reuse": []}
     overrides = []
     for arg in rest:
         key, _, value = arg.partition("=")
@@ -105,11 +106,11 @@ def parse_request(args: list[str] | tuple[str, ...]) -> Request:
         else:
             overrides.append(arg)
     for key, values in sweep_level.items():
-        if len(values) > 1:
+        if len(values) > 1 and key != "reuse":
             raise ConfigError(f"{key}= given more than once")
     seeds = _positive_int("seeds", sweep_level["seeds"][0]) if sweep_level["seeds"] else None
     resume, root = (Path(sweep_level[key][0]) if sweep_level[key] else None for key in ("resume", "run.root"))
-    return Request(study, tuple(overrides), seeds, resume, root)
+    return Request(study, tuple(overrides), seeds, resume, root, tuple(Path(path) for path in sweep_level["reuse"]))
 
 
 def load_study(spec: str) -> Study:

@@ -8,7 +8,9 @@ and the launchers are described in docs/studies.md.
 from __future__ import annotations
 
 import math
+import shutil
 import signal
+import sys
 import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -19,11 +21,13 @@ from typing import Any, Iterator, Optional
 import pandas as pd
 import yaml
 
+from gaitlab import config as config_module
 from gaitlab.config import Config
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions, launch
 from gaitlab.metrics import RECENT_EPISODES
-from gaitlab.runs import COMPLETED, STUDY_FILE, RunPaths, command_line, read_csv, read_status, write_atomic
+from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line, open_run,
+                          read_csv, read_history, read_status, write_atomic)
 from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, override_key, parse_request
 
 SUMMARY_FILE = "summary.csv"
@@ -43,6 +47,7 @@ class Plan:
     study: Study
     jobs: list[Job]
     configs: dict[str, Config]  # by job name
+    reused: dict[str, Path]  # job name -> the finished run (reuse=RUN) that stands for it
 
 
 def plan(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptions()) -> Plan:
@@ -59,7 +64,54 @@ def plan(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptio
         for override in request.overrides:
             if override_key(override) in ("train.threads", "train.torch_threads"):
                 raise ConfigError(f"{override}: with --launcher {options.launcher}, set threads with --threads-per-job")
-    return Plan(request, study, jobs, compose_jobs(jobs))
+    configs = compose_jobs(jobs)
+    return Plan(request, study, jobs, configs, match_reused(request.reuse, jobs, configs))
+
+
+def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Config]) -> dict[str, Path]:
+    """The job that each reuse=RUN stands for: the one whose config equals the run's, but for
+    EXPERIMENT_NEUTRAL_KEYS and run.* (`gaitlab.config.experiment`; the seed counts).
+
+    Raises:
+        RunFolderError: a missing run, or one that is not finished.
+        ConfigError: a run that matches no job (naming the closest job's first difference).
+    """
+    wanted = {job.name: config_module.experiment(configs[job.name]) for job in jobs}
+    matched: dict[str, Path] = {}
+    for path in paths:
+        run = open_run(path)
+        if read_status(run).get("state") != COMPLETED or not run.model.is_file():
+            raise RunFolderError(f"reuse={path}: not a finished run (its status.json must say completed, "
+                                 "with model.zip); finish it with gaitlab train resume=… first")
+        theirs = config_module.experiment(config_module.load(run.config))
+        differences = {name: sorted(key for key in theirs.keys() | job.keys() if theirs.get(key) != job.get(key))
+                       for name, job in wanted.items()}
+        closest = min(differences, key=lambda name: len(differences[name]))
+        if differences[closest]:
+            key = differences[closest][0]
+            raise ConfigError(f"reuse={path}: its config matches no job of the study; the closest, {closest}, "
+                              f"differs in {key} ({theirs.get(key)} vs {wanted[closest].get(key)})")
+        if closest in matched:
+            raise ConfigError(f"reuse={path}: job {closest} is already reused from {matched[closest]}")
+        matched[closest] = run.root
+    return matched
+
+
+def import_reused(folder: Path, reused: dict[str, Path]) -> None:
+    """Copies each reused run into the study folder under its job's name (logs, model, evaluations
+    and its newest checkpoint), and records where it came from in its history."""
+    for name, source in reused.items():
+        target = folder / name
+        if target.exists():
+            if (read_history(RunPaths(target)) or [{}])[-1].get("imported_from") == str(source):
+                continue  # imported by an earlier start of this study
+            raise RunFolderError(f"reuse={source}: {target} exists already and is another run")
+        newest = checkpoints(RunPaths(source))[-1:]
+        keep = {path.name for _, path in newest}
+        shutil.copytree(source, target, ignore=lambda where, names: [
+            n for n in names if Path(where).name == "checkpoints" and n not in keep])
+        append_history(RunPaths(target), "import", imported_from=str(source))
+        print(f"gaitlab: {name}: reused {source}", file=sys.stderr, flush=True)
 
 
 def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptions()) -> Path:
@@ -73,6 +125,7 @@ def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = Launch
     study_plan = plan(args, options)
     options.check_cluster()
     folder = _study_folder(study_plan)
+    import_reused(folder, study_plan.reused)
     errors: dict[str, Optional[str]] = {}
 
     def record(job: Job, error: Optional[str]) -> None:
@@ -109,9 +162,11 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
     for job in jobs:
         cfg = study_plan.configs[job.name]
         left = _samples_left(folder / job.name, cfg.train.total_timesteps) if folder else cfg.train.total_timesteps
+        left = 0 if job.name in study_plan.reused else left
         samples += left
         seconds += left / (samples_per_second or _measured_rate(cfg))
-        lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{left:,} samples to train]")
+        where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
+        lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
     lines.append(f"cost: {samples:,} samples, about {seconds / 3600:.1f} machine-hours at {_rate_text(samples_per_second)}")
     return "\n".join(lines)
 
@@ -204,7 +259,7 @@ def _rate_text(samples_per_second: Optional[float]) -> str:
 
 def _resume_command(args: list[str] | tuple[str, ...], folder: Path, options: LaunchOptions) -> str:
     kept = [arg for arg in args if not arg.startswith("resume=")]
-    launcher = [] if options.launcher == "local" else [f"--launcher {options.launcher}"]
+    launcher = [] if options.launcher == LaunchOptions().launcher else [f"--launcher {options.launcher}"]
     return " ".join(["gaitlab sweep", *launcher, *kept, f"resume={folder}"])
 
 

@@ -18,7 +18,8 @@ import gaitlab
 from gaitlab import config as config_module
 # KLAdaptiveRate is also imported for the checkpoints that pickled it as gaitlab.train.KLAdaptiveRate.
 from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate, KLAdaptiveRate,
-                               PeriodicEvaluation, ProgressWriter, StopFlag, StopOnSignal, TorchSettings)
+                               PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag, StopOnSignal,
+                               TorchSettings)
 from gaitlab.config import ACTIVATIONS, Config, PPOConfig
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
@@ -189,6 +190,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress)] if cfg.train.eval_every else []),
+        StatusUpdater(run, clock),
         StopOnSignal(stop),
         TorchSettings(cfg),
         *([KLAdaptiveLearningRate(cfg.ppo.desired_kl)] if cfg.ppo.desired_kl else []),

@@ -17,8 +17,8 @@ from tests.helpers import TINY  # noqa: E402
 
 @pytest.fixture(scope="session")
 def cfg():
-    """The default (paper) config."""
-    return compose([])
+    """The default config at the paper's physics (2 kHz), for the env and reward tests."""
+    return compose(["sim=paper"])
 
 
 @pytest.fixture(scope="session")

@@ -6,14 +6,25 @@ from gaitlab.config import GROUPS, compose, group_options, load, save
 from gaitlab.errors import ConfigError
 
 
-def test_defaults_are_the_papers(cfg):
+def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():
+    cfg = compose([])
     assert (cfg.style.clearance, cfg.style.double_support_ratio, cfg.style.period) == (0.12, 0.2, 0.84)
     assert (cfg.command.vx, cfg.command.vy) == (0.6, 0.0)
     assert (cfg.ablation.imitation_weight, cfg.ablation.performance_weight) == (0.5, 0.5)
     assert cfg.ablation.normalize_imitation
-    assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.train.n_envs) == (256, 128, 16)
+    assert (cfg.ppo.name, cfg.sim.name) == ("stable", "fast")
+    assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 1024, 5, 16)
+    assert cfg.ppo.normalize_observations and cfg.ppo.target_kl == 0.03
+    assert cfg.train.total_timesteps == 8_000_000 and cfg.train.eval_every > 0
+
+
+def test_ppo_paper_sim_paper_is_the_papers_algorithm(tmp_path):
+    cfg = compose(["ppo=paper", "sim=paper"])
+    assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 128, 10, 16)
+    assert (cfg.ppo.learning_rate, cfg.ppo.clip_range, cfg.ppo.ent_coef) == (3e-4, 0.2, 0.0)
+    assert cfg.ppo.target_kl is None and cfg.ppo.desired_kl is None and not cfg.ppo.normalize_observations
     assert list(cfg.ppo.policy_kwargs.net_arch.pi) == [512, 512] == list(cfg.ppo.policy_kwargs.net_arch.vf)
-    assert cfg.train.total_timesteps == 40_000_000
+    assert cfg.ppo.policy_kwargs.log_std_init == 0.0
     assert (cfg.sim.timestep, cfg.sim.substeps) == (0.0005, 60)
 
 

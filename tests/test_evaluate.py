@@ -36,7 +36,7 @@ def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     assert steps.contact_left.dtype == bool and (steps[["command_vx", "command_vy"]] == [0.6, 0.0]).all().all()
     assert steps.pelvis_z.between(0.6, 1.2).all()
     written = json.loads((folder / "metrics.json").read_text())
-    assert list(written) == ["episodes", "mean"]
+    assert list(written) == ["episodes", "mean", "model", "overrides", "gaitlab"]
     assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])
     # 15 steps (0.45 s) end before the 2 s warm-up: no velocity error, written as null.
     assert written["mean"]["velocity_error"] is None and written["mean"]["clearance_target"] == 0.12
@@ -58,7 +58,7 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
     run.model.unlink()
     (run.checkpoints / "step_999999999999.zip").write_bytes(b"torn")
     evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"])
-    assert "skipping unreadable model" in capsys.readouterr().err
+    assert "not a readable policy" in capsys.readouterr().err
     assert (run.eval / "metrics.json").is_file()
     for _, path in checkpoints(run):
         path.unlink()
@@ -73,7 +73,7 @@ def test_checkpoint_evaluates_another_model_with_the_runs_config(tiny_run, tmp_p
                      checkpoint=walker)
     assert own["mean"]["survival_steps"] < 60 == other["mean"]["survival_steps"]  # the tiny policy falls
     (tmp_path / "torn.zip").write_bytes(b"torn")
-    with pytest.raises(RunFolderError, match="not a readable model"):
+    with pytest.raises(RunFolderError, match="not a readable policy"):
         evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "torn.zip")
     with pytest.raises(RunFolderError, match="no such model file"):
         evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "nowhere.zip")

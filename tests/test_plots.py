@@ -183,3 +183,4 @@ def test_a_policy_folder_without_status_counts_its_samples_from_its_episodes(tin
     plots.plot_path(tiny_run, tmp_path / "out")
     summary = pd.read_csv(tmp_path / "out" / "summary.csv")
     assert summary.samples[0] == pd.read_csv(run.episodes).timesteps.max()
+    assert summary.state[0] == "policy"

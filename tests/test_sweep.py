@@ -309,3 +309,38 @@ def test_tiny_study_through_parallel_processes(tmp_path):
     _check_complete_study(folder, RUN_NAMES[:2])
     assert (folder / "none-seed0" / "command.txt").read_text().startswith("gaitlab train ablation=none")
     assert (folder / "logs" / "none-seed0.log").is_file()
+
+
+def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path, fake, trained_run):
+    import shutil
+
+    source = tmp_path / "elsewhere" / "done"
+    shutil.copytree(trained_run, source)
+    from tests.helpers import TINY
+
+    study = ["ablation=normalization", *TINY, "seeds=1"]  # the tiny run is this study's job none-seed0
+    assert f"[reused from {source}]" in sweep.dry_run([*study, f"reuse={source}"], LOCAL)
+    training = fake()
+    folder = sweep.run_study([*study, f"reuse={source}", f"run.root={tmp_path / 'studies'}"], LOCAL)
+    assert training.trained == ["unnormalized-seed0"]
+    assert (folder / "none-seed0" / "model.zip").read_bytes() == (source / "model.zip").read_bytes()
+    assert runs.read_history(runs.RunPaths(folder / "none-seed0"))[-1]["imported_from"] == str(source)
+    assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
+
+
+def test_reuse_of_a_run_with_another_config_or_of_no_run_is_one_line(tmp_path, trained_run):
+    import shutil
+
+    from tests.helpers import TINY
+
+    other = tmp_path / "other"
+    shutil.copytree(trained_run, other)
+    config_module.save(config_module.load(other / "config.yaml", ["style.clearance=0.2"]), other / "config.yaml")
+    with pytest.raises(ConfigError, match="matches no job of the study; the closest, none-seed0, differs in "
+                                          "style.clearance"):
+        sweep.plan(["ablation=normalization", *TINY, f"reuse={other}"], LOCAL)
+    with pytest.raises(RunFolderError, match="no such run folder"):
+        sweep.plan(["ablation=normalization", *TINY, f"reuse={tmp_path / 'missing'}"], LOCAL)
+    result = CliRunner().invoke(app, ["sweep", "--launcher", "local", "ablation=normalization", *TINY,
+                                      f"reuse={other}", f"run.root={tmp_path / 's'}"])
+    assert result.exit_code == 2 and not (tmp_path / "s").exists()

@@ -181,8 +181,8 @@ def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_r
     assert isinstance(PPO.load(branched.model).learning_rate, KLAdaptiveRate)
     assert resumed.min() < 3e-4  # the tiny nets' KL is far above 1e-4, so the rate shrank
     assert load(branched.config).ppo.desired_kl == pytest.approx(1e-4)
-    assert runs.read_history(branched)[0]["changed"] == {"ppo.desired_kl": [None, 1e-4],
-                                                         "run.name": ["switch", "switch-from-1024"]}
+    assert runs.read_history(branched)[0]["changed"] == {
+        "ppo.desired_kl": [None, 1e-4], "train.total_timesteps": [1024, 2048], "run.name": ["switch", "switch-from-1024"]}
 
 
 def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it_was(tiny_overrides):

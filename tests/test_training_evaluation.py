@@ -72,3 +72,17 @@ def test_resume_drops_evaluations_after_its_checkpoint(tmp_path):
     resume(run.root, ["train.total_timesteps=2048"])
     rows = runs.read_csv(run.evaluations)
     assert rows.timesteps.tolist() == [512, 1024, 1536, 2048]
+
+
+def test_status_shows_the_samples_trained_between_checkpoints(tmp_path, monkeypatch):
+    written = []
+    original = callbacks.write_status
+
+    def recording(run, state, **fields):
+        written.append((state, fields.get("timesteps")))
+        original(run, state, **fields)
+
+    monkeypatch.setattr(callbacks, "write_status", recording)
+    monkeypatch.setattr(callbacks.StatusUpdater, "STATUS_INTERVAL_S", 0.0)
+    train(compose([*TINY, "train.total_timesteps=1024", "train.checkpoint_every=100000", f"run.root={tmp_path}"]))
+    assert [timesteps for state, timesteps in written if state == runs.RUNNING] == [0, 256, 512, 768]
