@@ -8,14 +8,18 @@ import signal
 import threading
 import time
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import numpy as np
+import pandas as pd
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import KVWriter
 
 import gaitlab
+from gaitlab import config as config_module
+from gaitlab import metrics
 from gaitlab.config import Config, default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
@@ -166,23 +170,33 @@ class StatusUpdater(BaseCallback):
             write_status(self.run, RUNNING, timesteps=self.num_timesteps, wall_s=round(self.clock.now(), 3))
 
 
+class Every:
+    """Whether a rollout start has reached the next multiple of `every` samples (not the first one)."""
+
+    def __init__(self, every: int):
+        self.every = every
+        self._next: int | None = None
+
+    def due(self, samples: int) -> bool:
+        reached = self._next is not None and samples >= self._next
+        if self._next is None or reached:
+            self._next = (samples // self.every + 1) * self.every
+        return reached
+
+
 class Checkpointer(BaseCallback):
     """Calls `save` every `every` samples (at the start of a rollout, so a checkpoint holds whole updates)."""
 
     def __init__(self, save: Callable[[], None], every: int):
         super().__init__()
-        self.save, self.every = save, every
-        self._next: int | None = None
+        self.save, self.every = save, Every(every)
 
     def _on_step(self) -> bool:
         return True
 
     def _on_rollout_start(self) -> None:
-        if self._next is None:
-            self._next = (self.num_timesteps // self.every + 1) * self.every
-        elif self.num_timesteps >= self._next:
+        if self.every.due(self.num_timesteps):
             self.save()
-            self._next = (self.num_timesteps // self.every + 1) * self.every
 
 
 class ProgressWriter(KVWriter):
@@ -207,7 +221,7 @@ def _plain(value: Any) -> Any:
 EVAL_COLUMNS = ["timesteps", "wall_s", "survival_steps", "survival_min", "velocity_error", "clearance",
                 "stride_period", "imitation_rmse", "walks", "eval_s"]
 EVAL_SEED = 1_000_000  # evaluation episode i resets with seed EVAL_SEED + i, a seed no training env gets
-BEST_CONFIG, BEST_EVALUATION = "config.yaml", "evaluation.json"
+BEST_EVALUATION = "evaluation.json"  # beside best/'s model.zip and config.yaml
 
 
 class PeriodicEvaluation(BaseCallback):
@@ -216,44 +230,40 @@ class PeriodicEvaluation(BaseCallback):
     Keeps the best policy so far in RUN/best/ (policy-only model.zip, the run's config.yaml and the
     evaluation that chose it): one that walks beats one that does not, then the lower velocity
     error; before any walks, the longer mean survival. Asks training to stop once
-    `train.stop_after_walking` evaluations in a row walked.
+    `train.stop_after_walking` evaluations in a row walked. A stop by a signal skips the final
+    evaluation, so that the checkpoint is saved at once.
     """
 
-    def __init__(self, cfg: Config, run: RunPaths, clock: "Clock", progress: Progress):
+    def __init__(self, cfg: Config, run: RunPaths, clock: Clock, progress: Progress, signal_stop: StopFlag):
         super().__init__()
-        self.cfg, self.run, self.clock, self.progress = cfg, run, clock, progress
-        self.every = cfg.train.eval_every
+        self.cfg, self.run, self.clock, self.progress, self.signal_stop = cfg, run, clock, progress, signal_stop
+        self.every = Every(cfg.train.eval_every)
         self.seeds = [EVAL_SEED + i for i in range(cfg.train.eval_episodes_during)]
-        history = read_csv(run.evaluations) if run.evaluations.is_file() else None
+        history = read_csv(run.evaluations) if run.evaluations.is_file() else pd.DataFrame()
         self.log = CsvLog(run.evaluations, EVAL_COLUMNS)
-        self.last = int(history["timesteps"].iloc[-1]) if history is not None and len(history) else -1
-        self.streak = _trailing_true(history["walks"]) if history is not None and len(history) else 0
+        self.last = int(history["timesteps"].iloc[-1]) if len(history) else -1
+        self.streak = _trailing_true(history["walks"]) if len(history) else 0
         self.best = _best_score(run.best / BEST_EVALUATION)
         self._env = None
-        self._next: int | None = None
         self._stop = False
 
     def _on_step(self) -> bool:
         return not self._stop
 
     def _on_rollout_start(self) -> None:
-        if self._next is None:
-            self._next = (self.num_timesteps // self.every + 1) * self.every
-        elif self.num_timesteps >= self._next:
-            self._next = (self.num_timesteps // self.every + 1) * self.every
+        if self.every.due(self.num_timesteps):
             self.evaluate()
 
     def _on_training_end(self) -> None:
         # A stop asked for ends training one env step later, with the policy just evaluated.
-        if self.num_timesteps != self.last and not self._stop:
+        if self.num_timesteps != self.last and not self._stop and self.signal_stop.signal_name is None:
             self.evaluate()
         self.log.close()
         if self._env is not None:
             self._env.close()
 
     def evaluate(self) -> None:
-        from gaitlab import metrics
-        from gaitlab.evaluate import rollouts
+        from gaitlab.evaluate import rollouts  # evaluate imports policies, which imports SB3's PPO
 
         started = time.monotonic()
         if self._env is None:
@@ -280,32 +290,40 @@ class PeriodicEvaluation(BaseCallback):
             self._stop = True
 
     def _keep_best(self, row: dict[str, Any], result: dict[str, Any]) -> None:
-        from gaitlab import config as config_module
-        from gaitlab import metrics
-        from gaitlab.policies import MODEL_FILE, save_policy
+        from gaitlab.policies import save_policy
 
-        save_policy(self.model.policy, self.run.best / MODEL_FILE, self.num_timesteps)
-        config_module.save(self.cfg, self.run.best / BEST_CONFIG)
-        write_atomic(self.run.best / BEST_EVALUATION, metrics.to_json({"evaluation": row, **result}))
+        best = RunPaths(self.run.best)
+        save_policy(self.model.policy, best.model, self.num_timesteps)
+        config_module.save(self.cfg, best.config)
+        write_atomic(best.root / BEST_EVALUATION, metrics.to_json({"evaluation": row, **result}))
 
 
-def _score(walked: bool, survival: float, velocity_error: float) -> tuple[int, float]:
+def best_timesteps(run: RunPaths) -> int | None:
+    """The samples of the policy in best/; None without one."""
+    try:
+        return int(json.loads((run.best / BEST_EVALUATION).read_text())["evaluation"]["timesteps"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _score(walked: bool, survival: float, velocity_error: float | None) -> tuple[int, float]:
     """Higher is better: walking first, then low velocity error; before that, long survival."""
     if walked:
-        return 1, -velocity_error
-    return 0, survival if math.isfinite(survival) else -math.inf
+        return 1, -velocity_error if velocity_error is not None and math.isfinite(velocity_error) else -math.inf
+    return 0, survival if survival is not None and math.isfinite(survival) else -math.inf
 
 
-def _best_score(path) -> tuple[int, float]:
+def _best_score(path: Path) -> tuple[int, float]:
     """The score of the best/ policy kept so far (a resumed run goes on from it); lowest if none."""
     try:
         row = json.loads(path.read_text())["evaluation"]
-        return _score(bool(row["walks"]), row["survival_steps"], row["velocity_error"] or math.inf)
+        return _score(bool(row["walks"]), row["survival_steps"], row["velocity_error"])
     except (OSError, ValueError, KeyError, TypeError):
         return -1, -math.inf
 
 
 def _trailing_true(values) -> int:
+    """How many of the last values in a row are true."""
     count = 0
     for value in reversed(list(values)):
         if not value:

@@ -118,6 +118,10 @@ def evaluate_run(
         from gaitlab.runs import RunPaths
 
         result = evaluate(run, episodes, overrides or [], out, checkpoint)
+    model = result["model"]
+    print(f"evaluated {model['path']} ({model['timesteps']} samples, sha256 {model['sha256'][:12]}…) in "
+          f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}",
+          file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
     print(out if out is not None else RunPaths(run).eval)
 

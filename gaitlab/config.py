@@ -17,7 +17,7 @@ from typing import Any, Iterator, Optional
 from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from gaitlab.errors import ConfigError
+from gaitlab.errors import ConfigError, first_line
 
 GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,
@@ -95,6 +95,7 @@ class PPOConfig:
     max_grad_norm: float = MISSING
     target_kl: Optional[float] = None  # SB3's early stop of an update's epochs; None: off (the paper)
     desired_kl: Optional[float] = None  # None: constant learning_rate (the paper)
+    learning_rate_half_life: Optional[int] = None  # samples; None: constant learning_rate (the paper)
     normalize_observations: bool = False  # running mean/std inside the policy (gaitlab.normalization)
     policy_kwargs: PolicyKwargs = MISSING
 
@@ -204,8 +205,13 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
         with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
             raw = hydra_compose(config_name="config", overrides=overrides)
     except (HydraException, OmegaConfBaseException) as error:
-        raise ConfigError(_first_line(error)) from None
+        raise ConfigError(first_line(error)) from None
     return from_container(OmegaConf.to_container(raw, resolve=True))
+
+
+def override_key(override: str) -> str:
+    """The key of a Hydra override: `+train.seed=3` -> `train.seed`."""
+    return override.split("=", 1)[0].lstrip("+~")
 
 
 def from_container(
@@ -286,7 +292,7 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
     try:
         data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
     except (OSError, OmegaConfBaseException, ValueError, yaml.YAMLError) as error:
-        raise ConfigError(f"{path}: not a readable gaitlab config ({_first_line(error)})") from None
+        raise ConfigError(f"{path}: not a readable gaitlab config ({first_line(error)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")
     return from_container(data, overrides, allow_groups)
@@ -339,6 +345,11 @@ def validate(cfg: Config) -> None:
         _require(value > 0, f"ppo.{key}", value, "must be a positive integer")
     _require(cfg.ppo.desired_kl is None or cfg.ppo.desired_kl > 0, "ppo.desired_kl", cfg.ppo.desired_kl,
              "must be > 0, or null for the paper's constant learning rate")
+    _require(cfg.ppo.learning_rate_half_life is None or cfg.ppo.learning_rate_half_life > 0,
+             "ppo.learning_rate_half_life", cfg.ppo.learning_rate_half_life,
+             "must be a positive number of samples, or null for a constant rate")
+    _require(not (cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl), "ppo.learning_rate_half_life",
+             cfg.ppo.learning_rate_half_life, "and ppo.desired_kl both set the rate; choose one")
     _require(cfg.ppo.target_kl is None or cfg.ppo.target_kl > 0, "ppo.target_kl", cfg.ppo.target_kl,
              "must be > 0, or null for no early stop")
     _require(
@@ -400,14 +411,9 @@ def _resolve_type(annotation: Any) -> Any:
     return annotation
 
 
-def _first_line(error: BaseException) -> str:
-    text = str(error).strip() or type(error).__name__
-    return text.splitlines()[0]
-
-
 def _omegaconf_message(error: OmegaConfBaseException) -> str:
     key = getattr(error, "full_key", None)
-    message = getattr(error, "msg", None) or _first_line(error)
+    message = getattr(error, "msg", None) or first_line(error)
     message = message.splitlines()[0]
     return f"{key}: {message}" if key else message
 

@@ -1,6 +1,12 @@
 """Errors that the CLI reports as one line on stderr (exit code 2), never as a traceback."""
 
 
+def first_line(error: BaseException) -> str:
+    """An exception's message cut to its first line (its type's name when it has none), for one-line errors."""
+    text = str(error).strip() or type(error).__name__
+    return text.splitlines()[0]
+
+
 class GaitlabError(Exception):
     """A problem the user can fix: the message says what and how."""
 

@@ -53,7 +53,8 @@ def evaluate(
             with the run's config.
 
     Returns:
-        The metrics, ``{"episodes": [...], "mean": {...}}`` (see `gaitlab.metrics.summarize`).
+        The metrics, ``{"episodes": [...], "mean": {...}}`` (see `gaitlab.metrics.summarize`), and what
+        was evaluated: ``"model"`` (path, timesteps, sha256), ``"overrides"`` and ``"gaitlab"`` (version).
 
     Raises:
         RunFolderError: no such run, or no model or readable checkpoint in it yet.
@@ -78,14 +79,18 @@ def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, 
 
 
 def code_version() -> str:
-    """gaitlab's version, and the git commit of its source when it runs from a checkout."""
+    """gaitlab's version, and the git commit of its source when it runs from a checkout (an editable
+    install), not when it is installed into site-packages."""
     import subprocess
 
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
-                                capture_output=True, text=True, timeout=5).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        commit = ""
+    checkout = Path(__file__).resolve().parents[1]
+    commit = ""
+    if (checkout / ".git").exists():
+        try:
+            commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout, capture_output=True,
+                                    text=True, timeout=5).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            commit = ""
     return f"{gaitlab.__version__}+{commit}" if commit else gaitlab.__version__
 
 

@@ -18,6 +18,7 @@ import pandas as pd
 from gaitlab import reference
 from gaitlab.config import StyleConfig
 from gaitlab.envs.constants import SIDES
+from gaitlab.progress import RECENT_EPISODES
 
 # s; the start from standing still is not yet the gait, so velocity error and double support skip it.
 WARMUP_S = 2.0
@@ -207,7 +208,6 @@ def walks(result: dict[str, Any], episode_steps: int) -> bool:
 
 
 SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
-RECENT_EPISODES = 64  # finished episodes averaged: the progress line, the success mark, a study's summary
 
 
 def first_success(episodes: pd.DataFrame, threshold: float = SUCCESS_SURVIVAL_STEPS,

@@ -20,7 +20,8 @@ EPSILON = 1e-8
 
 
 class ObservationNormalizer(BaseFeaturesExtractor):
-    """(obs − running mean) / running std, clipped; identity until the first update of its statistics."""
+    """(obs − running mean) / running std, clipped to ±CLIP; mean 0 and variance 1 before the first
+    update of its statistics (so then only the clip acts)."""
 
     def __init__(self, observation_space: gym.spaces.Box):
         size = int(np.prod(observation_space.shape))
@@ -73,6 +74,14 @@ class UpdateObservationStatistics(BaseCallback):
         self._pending = buffer.observations.reshape(-1, *buffer.obs_shape).copy()
 
     def _on_rollout_start(self) -> None:
+        self._merge()
+
+    def _on_training_end(self) -> None:
+        # The final model then holds what the next rollout start would have merged, so that a resume
+        # from it (with a raised budget) goes on as an uninterrupted run would.
+        self._merge()
+
+    def _merge(self) -> None:
         if self._pending is not None:
             self.model.policy.features_extractor.update(self._pending)
             self._pending = None

@@ -445,8 +445,8 @@ def foot_heights_title(configs: Sequence[Config]) -> str:
 # --- summary table --------------------------------------------------------------------------------
 
 STYLE_SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
-                   "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "eval_episodes",
-                   *metrics.METRIC_KEYS)
+                         "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "eval_episodes",
+                         *metrics.METRIC_KEYS)
 
 
 def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
@@ -662,7 +662,8 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     during = {g.label: [r.evaluations for r in g.runs if not r.evaluations.empty] for g in groups}
     during = {label: frames for label, frames in during.items() if frames}
     if during:
-        written += _save(evaluations_figure(during, configs[0].task.episode_steps, colors), folder / "evaluations")
+        longest = max(group.config.task.episode_steps for group in groups)
+        written += _save(evaluations_figure(during, longest, colors), folder / "evaluations")
     evaluated = {g.label: g.evaluation() for g in groups}
     evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
     if evaluated:

@@ -23,7 +23,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-from gaitlab.errors import RunFolderError
+from gaitlab.errors import RunFolderError, first_line
 from gaitlab.runs import RunPaths, checkpoints, write_atomic
 
 MODEL_FILE = "model.zip"
@@ -98,8 +98,7 @@ def _load_file(path: Path, device: str) -> tuple[ActorCriticPolicy, PolicySource
         policy.load_state_dict(saved["state_dict"])
         return policy.to(device), PolicySource(path, saved.get("timesteps"), source.sha256)
     except Exception as error:  # a torn, foreign or incompatible file
-        raise RunFolderError(f"{path}: not a readable policy ({type(error).__name__}: "
-                             f"{str(error).splitlines()[0] if str(error) else ''})") from None
+        raise RunFolderError(f"{path}: not a readable policy ({type(error).__name__}: {first_line(error)})") from None
 
 
 def _is_algorithm_archive(content: bytes) -> bool:

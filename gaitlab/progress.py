@@ -7,9 +7,8 @@ import shutil
 import sys
 import time
 
-from gaitlab.metrics import RECENT_EPISODES
-
 TERMINAL_INTERVAL_S = 0.5
+RECENT_EPISODES = 64  # finished episodes averaged: the progress line, the success mark, a study's summary
 LOG_INTERVAL_S = 60.0
 BAR_WIDTH = 24
 

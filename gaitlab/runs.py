@@ -23,7 +23,7 @@ import pandas as pd
 from gaitlab.errors import RunFolderError
 
 RUNNING, COMPLETED, FAILED, INTERRUPTED = "running", "completed", "failed", "interrupted"
-TRANSIENT_STATUS = ("signal", "error")  # describe one state only
+TRANSIENT_STATUS = ("signal", "error", "stopped")  # describe one state only
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 
@@ -137,7 +137,13 @@ def read_history(run: RunPaths) -> list[dict[str, Any]]:
     path = run.root / HISTORY_FILE
     if not path.is_file():
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    entries = []
+    for line in path.read_text().splitlines():
+        try:
+            entries.append(json.loads(line))
+        except ValueError:  # a line torn by a kill, or edited by hand: the others still count
+            continue
+    return [entry for entry in entries if isinstance(entry, dict)]
 
 
 def open_run(path: Path | str) -> RunPaths:

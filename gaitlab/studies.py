@@ -24,7 +24,7 @@ from typing import Any, Optional
 import yaml
 
 from gaitlab import config as config_module
-from gaitlab.config import Config
+from gaitlab.config import Config, override_key
 from gaitlab.errors import ConfigError
 
 STUDY_KEYS = ("description", "overrides", "seeds", "variants")
@@ -158,11 +158,6 @@ def compose_jobs(jobs: list[Job]) -> dict[str, Config]:
         base = config_module.to_container(by_variant[job.variant])
         configs[job.name] = config_module.from_container(base, [f"train.seed={job.seed}"])
     return configs
-
-
-def override_key(override: str) -> str:
-    """The key of a Hydra override: `+train.seed=3` -> `train.seed`."""
-    return override.split("=", 1)[0].lstrip("+~")
 
 
 # --- internals ----------------------------------------------------------------------------------

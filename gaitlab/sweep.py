@@ -22,13 +22,13 @@ import pandas as pd
 import yaml
 
 from gaitlab import config as config_module
-from gaitlab.config import Config
-from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
+from gaitlab.config import Config, override_key
+from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.launchers import LaunchOptions, launch
-from gaitlab.metrics import RECENT_EPISODES
+from gaitlab.progress import RECENT_EPISODES
 from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line, open_run,
                           read_csv, read_history, read_status, write_atomic)
-from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, override_key, parse_request
+from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, parse_request
 
 SUMMARY_FILE = "summary.csv"
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
@@ -80,7 +80,8 @@ def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Co
     matched: dict[str, Path] = {}
     for path in paths:
         run = open_run(path)
-        if read_status(run).get("state") != COMPLETED or not run.model.is_file():
+        status = read_status(run)
+        if status.get("state") != COMPLETED or not run.model.is_file():
             raise RunFolderError(f"reuse={path}: not a finished run (its status.json must say completed, "
                                  "with model.zip); finish it with gaitlab train resume=… first")
         theirs = config_module.experiment(config_module.load(run.config))
@@ -93,6 +94,11 @@ def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Co
                               f"differs in {key} ({theirs.get(key)} vs {wanted[closest].get(key)})")
         if closest in matched:
             raise ConfigError(f"reuse={path}: job {closest} is already reused from {matched[closest]}")
+        budget = configs[closest].train.total_timesteps
+        if int(status.get("timesteps", 0)) < budget and not status.get("stopped"):
+            raise ConfigError(f"reuse={path}: it trained {status.get('timesteps', 0)} samples, fewer than the "
+                              f"study's train.total_timesteps={budget}, and did not stop early; extend it with "
+                              f"gaitlab train resume={path} train.total_timesteps={budget}")
         matched[closest] = run.root
     return matched
 
@@ -103,14 +109,21 @@ def import_reused(folder: Path, reused: dict[str, Path]) -> None:
     for name, source in reused.items():
         target = folder / name
         if target.exists():
-            if (read_history(RunPaths(target)) or [{}])[-1].get("imported_from") == str(source):
+            imports = [entry.get("imported_from") for entry in read_history(RunPaths(target))]
+            if str(Path(source).resolve()) in imports:
                 continue  # imported by an earlier start of this study
             raise RunFolderError(f"reuse={source}: {target} exists already and is another run")
-        newest = checkpoints(RunPaths(source))[-1:]
-        keep = {path.name for _, path in newest}
-        shutil.copytree(source, target, ignore=lambda where, names: [
-            n for n in names if Path(where).name == "checkpoints" and n not in keep])
-        append_history(RunPaths(target), "import", imported_from=str(source))
+        keep = {path.name for _, path in checkpoints(RunPaths(source))[-1:]}
+        partial = folder / f".{name}.importing"
+        try:  # copied beside, then renamed: a copy cut short never looks like the job's run
+            shutil.rmtree(partial, ignore_errors=True)
+            shutil.copytree(source, partial, ignore=lambda where, names: [
+                n for n in names if Path(where).name == "checkpoints" and n not in keep])
+            append_history(RunPaths(partial), "import", imported_from=str(Path(source).resolve()))
+            partial.rename(target)
+        except OSError as error:
+            shutil.rmtree(partial, ignore_errors=True)
+            raise RunFolderError(f"reuse={source}: could not copy it into {folder} ({first_line(error)})") from None
         print(f"gaitlab: {name}: reused {source}", file=sys.stderr, flush=True)
 
 

@@ -19,9 +19,9 @@ from gaitlab import config as config_module
 # KLAdaptiveRate is also imported for the checkpoints that pickled it as gaitlab.train.KLAdaptiveRate.
 from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate, KLAdaptiveRate,
                                PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag, StopOnSignal,
-                               TorchSettings)
-from gaitlab.config import ACTIVATIONS, Config, PPOConfig
-from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
+                               TorchSettings, best_timesteps)
+from gaitlab.config import Config, override_key
+from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
@@ -36,7 +36,7 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/approx_kl", "train/clip_fraction", "train/clip_range", "train/explained_variance",
                     "train/std"]
 CHECKPOINTS_KEPT = 3
-ACTIVATION_MODULES = dict(zip(ACTIVATIONS, (torch.nn.ReLU, torch.nn.Tanh, torch.nn.ELU)))
+ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # config.ACTIVATIONS
 # torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
 ADAM_KERNEL = {"fused": True}
 
@@ -56,13 +56,16 @@ def train(cfg: Config) -> RunPaths:
 
 
 def run_name(cfg: Config) -> str:
-    """<style>-<command>-<ablation>[-sim_<sim>]-seed<k>[-<key><value>...]-<timestamp>: what the run is."""
-    changed = {key: value for key, value in config_module.overrides_of(cfg).items()
-               if key not in config_module.EXPERIMENT_NEUTRAL_KEYS and not key.startswith("run.")
-               and key != "train.seed"}
+    """<style>-<command>-<ablation>[-<ppo>][-sim_<sim>]-seed<k>[-<key><value>...]-<timestamp>: what the run
+    is; the ppo and sim options only when they are not the defaults, then the KEY=VALUE overrides."""
+    defaults = config_module.compose([])
+    compared = config_module.experiment(cfg, seed=False)
+    changed = {key: value for key, value in config_module.overrides_of(cfg).items() if key in compared}
     short = [f"{key.rsplit('.', 1)[-1]}{value}".replace("/", "_").replace(" ", "") for key, value in changed.items()]
-    sim = [] if cfg.sim.name == "paper" else [f"sim_{cfg.sim.name}"]
-    return new_run_name([cfg.style.name, cfg.command.name, cfg.ablation.name, *sim, f"seed{cfg.train.seed}", *short])
+    ppo = [] if cfg.ppo.name == defaults.ppo.name else [f"ppo_{cfg.ppo.name}"]
+    sim = [] if cfg.sim.name == defaults.sim.name else [f"sim_{cfg.sim.name}"]
+    return new_run_name([cfg.style.name, cfg.command.name, cfg.ablation.name, *ppo, *sim, f"seed{cfg.train.seed}",
+                         *short])
 
 
 def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
@@ -80,17 +83,23 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     if being_trained(run):
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
-    model, timesteps = _load_latest_checkpoint(run, cfg, venv)
+    model, timesteps, unreadable = _load_latest_checkpoint(run, cfg, venv)
     if timesteps >= cfg.train.total_timesteps:
         raise RunFolderError(f"{run.root} already has {timesteps} of train.total_timesteps={cfg.train.total_timesteps}; "
                              "raise train.total_timesteps to continue it")
-    append_history(run, "resume", timesteps=timesteps, changed=changed)
+    # Only now that the resume will happen is anything in the run changed.
+    for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
+        path.rename(path.with_name(path.name + ".unreadable"))
+    discarded_best = _discard_later_best(run, timesteps)
+    append_history(run, "resume", timesteps=timesteps, changed=changed,
+                   **({"set_aside": [f"{p.name}.unreadable" for p in unreadable]} if unreadable else {}),
+                   **({"best_set_aside": discarded_best} if discarded_best else {}))
     if changed:
         config_module.save(cfg, run.config)
+    wall_offset = _wall_s_at(run, timesteps, status)
     truncate_csv(run.episodes, "timesteps", timesteps)
     truncate_csv(run.progress, "time/total_timesteps", timesteps)
     truncate_csv(run.evaluations, "timesteps", timesteps)
-    wall_offset = float(status.get("checkpoint_wall_s", 0.0)) if timesteps else 0.0
     return _learn(cfg, run, model, wall_offset)
 
 
@@ -115,8 +124,8 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     write_atomic(run.root / "command.txt", command_line() + "\n")
     append_history(run, "branch", timesteps=timesteps, branched_from=str(checkpoint),
                    changed=config_module.changed_keys(config_module.load(source.config), cfg))
-    for log, column in ((run.episodes, "timesteps"), (run.progress, "time/total_timesteps"),
-                        (run.evaluations, "timesteps")):
+    # eval.csv stays behind: its evaluations (and their walking streak) belong to the source's config.
+    for log, column in ((run.episodes, "timesteps"), (run.progress, "time/total_timesteps")):
         source_log = source.root / log.name
         if source_log.is_file():
             write_atomic(log, source_log.read_bytes())
@@ -139,7 +148,7 @@ def build_ppo(cfg: Config, venv) -> PPO:
         n_steps=ppo.n_steps,
         batch_size=ppo.batch_size,
         n_epochs=ppo.n_epochs,
-        learning_rate=learning_rate(ppo),
+        learning_rate=learning_rate(cfg),
         gamma=ppo.gamma,
         gae_lambda=ppo.gae_lambda,
         clip_range=ppo.clip_range,
@@ -189,7 +198,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         # Before the checkpointer and the evaluation: both see the statistics of every rollout learned from.
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
-        *([PeriodicEvaluation(cfg, run, clock, progress)] if cfg.train.eval_every else []),
+        *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),
         StopOnSignal(stop),
         TorchSettings(cfg),
@@ -213,7 +222,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     except Exception as error:
         write_atomic(run.error_log, traceback.format_exc())
         write_status(run, FAILED, timesteps=model.num_timesteps, wall_s=clock.now(), error=str(error)[:500])
-        raise RunFailed(f"training failed ({type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}); "
+        raise RunFailed(f"training failed ({type(error).__name__}: {first_line(error)}); "
                         f"traceback in {run.error_log}") from None
     finally:
         progress.close()
@@ -232,21 +241,22 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     return run
 
 
-def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int]:
-    """The newest checkpoint that loads; a fresh model only for a run that has none.
+def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int, list[Path]]:
+    """The newest checkpoint that loads, its samples and the newer ones that did not load; a fresh
+    model only for a run that has no checkpoint. Changes nothing in the run.
 
     Raises:
-        RunFolderError: the run has checkpoints and none loads; nothing in the run was changed.
+        RunFolderError: the run has checkpoints and none loads.
     """
     found = checkpoints(run)
     if not found:
-        return build_ppo(cfg, venv), 0
+        return build_ppo(cfg, venv), 0, []
     errors = []
     for timesteps, path in reversed(found):
         try:
             model = PPO.load(path, env=venv, device=cfg.train.device)
         except Exception as error:  # a torn or foreign file: fall back to the one before
-            errors.append(f"{path.name}: {type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}")
+            errors.append(f"{path.name}: {type(error).__name__}: {first_line(error)}")
             print(f"gaitlab: skipping unreadable checkpoint {path} ({type(error).__name__})", file=sys.stderr)
             continue
         # Loading restores the saved param groups; the kernel is ours to choose, not saved state.
@@ -255,15 +265,33 @@ def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int]
         # The config decides the rate (a resume may switch ppo.desired_kl on or off); an adapted
         # rate that the config still asks for keeps its current value.
         if not (cfg.ppo.desired_kl and isinstance(model.learning_rate, KLAdaptiveRate)):
-            model.learning_rate = learning_rate(cfg.ppo)
+            model.learning_rate = learning_rate(cfg)
             model._setup_lr_schedule()
-        # Newer, unreadable checkpoints are set aside (kept, renamed) so that pruning keeps the new ones.
-        for newer, newer_path in found:
-            if newer > timesteps:
-                newer_path.rename(newer_path.with_name(newer_path.name + ".unreadable"))
-        return model, timesteps
+        return model, timesteps, [newer_path for newer, newer_path in found if newer > timesteps]
     raise RunFolderError(f"{run.root}: none of its {len(found)} checkpoints loads, so nothing was changed "
                          f"(first error: {errors[0]})")
+
+
+def _discard_later_best(run: RunPaths, timesteps: int) -> str | None:
+    """Sets best/ aside (renamed, kept) when it came from after the checkpoint a resume goes on from:
+    that part of the run is trained again, and its evaluations are dropped from eval.csv."""
+    kept = best_timesteps(run)
+    if kept is None or kept <= timesteps:
+        return None
+    aside = run.best.with_name(f"best.from-{kept}.set-aside")
+    run.best.rename(aside)
+    return aside.name
+
+
+def _wall_s_at(run: RunPaths, timesteps: int, status: dict) -> float:
+    """Training seconds when the checkpoint at `timesteps` was saved (the clock goes on from there)."""
+    if not timesteps:
+        return 0.0
+    if status.get("checkpoint_timesteps") == timesteps:
+        return float(status.get("checkpoint_wall_s", 0.0))
+    episodes = read_csv(run.episodes) if run.episodes.is_file() else pd.DataFrame()
+    earlier = episodes[episodes["timesteps"] <= timesteps] if len(episodes) else episodes
+    return float(earlier["wall_s"].max()) if len(earlier) else 0.0
 
 
 def _save_checkpoint(run: RunPaths, model: PPO, clock: Clock) -> None:
@@ -279,12 +307,33 @@ def _check_resume_changes(run: RunPaths, changed: dict, overrides) -> None:
     """A resume continues the same experiment: it may change only EXPERIMENT_NEUTRAL_KEYS."""
     refused = [key for key in changed if key not in config_module.EXPERIMENT_NEUTRAL_KEYS]
     if refused:
-        given = " ".join(o for o in overrides if o.split("=", 1)[0].lstrip("+~") in refused) or refused[0]
+        given = " ".join(o for o in overrides if override_key(o) in refused) or refused[0]
         raise ConfigError(f"{refused[0]}: a resume continues the same experiment and may change only "
                           f"{', '.join(k.split('.', 1)[1] for k in config_module.EXPERIMENT_NEUTRAL_KEYS)} (train.*); "
                           f"to change it, branch a new run: gaitlab train resume={run.root}/checkpoints/step_<N>.zip {given}")
 
 
-def learning_rate(ppo: PPOConfig) -> "float | KLAdaptiveRate":
-    """The paper's constant rate, or one that follows each update's KL when `ppo.desired_kl` is set."""
-    return KLAdaptiveRate(ppo.learning_rate) if ppo.desired_kl else ppo.learning_rate
+def learning_rate(cfg: Config) -> "float | KLAdaptiveRate | HalvingRate":
+    """The paper's constant rate; one that follows each update's KL when `ppo.desired_kl` is set; one
+    that halves every `ppo.learning_rate_half_life` samples when that is set."""
+    ppo = cfg.ppo
+    if ppo.desired_kl:
+        return KLAdaptiveRate(ppo.learning_rate)
+    if ppo.learning_rate_half_life:
+        return HalvingRate(ppo.learning_rate, ppo.learning_rate_half_life, cfg.train.total_timesteps)
+    return ppo.learning_rate
+
+
+class HalvingRate:
+    """A learning rate that halves every `half_life` samples, as an SB3 schedule.
+
+    SB3 passes the share of training still to go, 1 - samples / total_timesteps, so the samples so
+    far follow from the run's total; a resume builds it anew from the config's total.
+    """
+
+    def __init__(self, initial: float, half_life: int, total_timesteps: int):
+        self.initial, self.half_life, self.total_timesteps = initial, half_life, total_timesteps
+
+    def __call__(self, progress_remaining: float) -> float:
+        samples = (1.0 - progress_remaining) * self.total_timesteps
+        return self.initial * 0.5 ** (samples / self.half_life)

@@ -92,6 +92,8 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     assert result.exit_code == 0, result.output
     assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval)
     assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
+    assert f"evaluated {tiny_run / 'model.zip'} (2048 samples, sha256 " in result.stderr
+    assert "in 1 episodes, with task.episode_steps=4" in result.stderr
 
 
 @pytest.mark.parametrize("args, message", [

@@ -41,8 +41,8 @@ def test_a_run_keeps_its_statistics_in_every_model_file_and_the_loaded_policy_ap
     policy = policies.load_policy(run.root)
     normalizer = policy.features_extractor
     assert isinstance(normalizer, ObservationNormalizer)
-    # Eight rollouts of 64 steps x 4 envs; the statistics hold those before the last update.
-    assert normalizer.count.item() == 7 * 256
+    # Eight rollouts of 64 steps x 4 envs, the last one merged when training ended.
+    assert normalizer.count.item() == 8 * 256
     checkpoint = policies.load_policy(runs.checkpoints(run)[-1][1]).features_extractor
     assert torch.equal(checkpoint.mean, normalizer.mean)
     # predict on raw observations equals the nets applied to the normalized ones

@@ -318,14 +318,17 @@ def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path
     shutil.copytree(trained_run, source)
     from tests.helpers import TINY
 
-    study = ["ablation=normalization", *TINY, "seeds=1"]  # the tiny run is this study's job none-seed0
+    # the tiny run (2048 samples) is this study's job none-seed0
+    study = ["ablation=normalization", *TINY, "seeds=1", "train.total_timesteps=2048"]
     assert f"[reused from {source}]" in sweep.dry_run([*study, f"reuse={source}"], LOCAL)
     training = fake()
     folder = sweep.run_study([*study, f"reuse={source}", f"run.root={tmp_path / 'studies'}"], LOCAL)
     assert training.trained == ["unnormalized-seed0"]
     assert (folder / "none-seed0" / "model.zip").read_bytes() == (source / "model.zip").read_bytes()
-    assert runs.read_history(runs.RunPaths(folder / "none-seed0"))[-1]["imported_from"] == str(source)
+    assert runs.read_history(runs.RunPaths(folder / "none-seed0"))[-1]["imported_from"] == str(source.resolve())
     assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
+    with pytest.raises(ConfigError, match="fewer than the study's train.total_timesteps=4096"):
+        sweep.plan([*study, "train.total_timesteps=4096", f"reuse={source}"], LOCAL)
 
 
 def test_reuse_of_a_run_with_another_config_or_of_no_run_is_one_line(tmp_path, trained_run):

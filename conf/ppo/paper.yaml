@@ -14,6 +14,7 @@ max_grad_norm: 0.5
 # Not an SB3 argument, and off in the paper: when set, the learning rate adapts after each update
 # so that the update's mean approx_kl stays near it (docs/results.md, "PPO's step size").
 desired_kl: null
+learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 # SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
 # argument; gaitlab/normalization.py).
 target_kl: null

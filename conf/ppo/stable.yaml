@@ -14,6 +14,7 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 desired_kl: null
+learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 target_kl: 0.03
 normalize_observations: true
 policy_kwargs:

@@ -11,6 +11,7 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 desired_kl: null
+learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 # SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
 # argument; gaitlab/normalization.py).
 target_kl: null

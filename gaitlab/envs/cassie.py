@@ -12,7 +12,7 @@ import numpy as np
 
 from gaitlab import reference, reward
 from gaitlab.config import Config, compose
-from gaitlab.errors import GaitlabError
+from gaitlab.errors import GaitlabError, first_line
 from gaitlab.envs.robot import CassieLayout, build_model, instability_count
 
 OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
@@ -293,6 +293,6 @@ def open_renderer(model: mujoco.MjModel) -> mujoco.Renderer:
     except Exception as error:  # the GL backends raise a variety of errors
         backend = os.environ.get("MUJOCO_GL", "(unset: glfw)")
         raise GaitlabError(f"MuJoCo could not open an OpenGL context (MUJOCO_GL={backend}: "
-                           f"{str(error).splitlines()[0] if str(error) else type(error).__name__}); without a "
+                           f"{first_line(error)}); without a "
                            "display, install OSMesa (libosmesa6) and set MUJOCO_GL=osmesa (or egl) before Python "
                            "imports mujoco") from None
