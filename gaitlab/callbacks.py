@@ -134,6 +134,39 @@ class KLAdaptiveLearningRate(BaseCallback):
             rate.value = min(self.BOUNDS[1], rate.value * self.FACTOR)
 
 
+class ActionStdBounds(BaseCallback):
+    """Keeps the policy's action std within bounds after each update (`ppo.std_half_life`, `ppo.std_floor`).
+
+    The ceiling starts at the initial std, exp(log_std_init), and halves every `half_life` samples;
+    the floor stays. Early on a wide std explores into the reference's gait, later a narrow one lets
+    the gait settle: a learned std left to itself falls by only ~0.1 per million samples here
+    (docs/results.md). Applied before each rollout, so a rollout and the update that learns from
+    it see the same std.
+    """
+
+    def __init__(self, initial_std: float, half_life: int | None, floor: float | None):
+        super().__init__()
+        self.initial_std, self.half_life, self.floor = initial_std, half_life, floor
+
+    def ceiling(self, samples: int) -> float:
+        return math.inf if self.half_life is None else self.initial_std * 0.5 ** (samples / self.half_life)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        self._bound()
+
+    def _on_training_end(self) -> None:
+        self._bound()  # the saved model, too, within its bounds
+
+    def _bound(self) -> None:
+        low = math.log(self.floor) if self.floor else -math.inf
+        high = max(low, math.log(self.ceiling(self.num_timesteps)))
+        with torch.no_grad():
+            self.model.policy.log_std.clamp_(low, high)
+
+
 class EpisodeLogger(BaseCallback):
     """One episodes.csv row per finished episode, from the env's `info["episode"]`."""
 

@@ -97,6 +97,8 @@ class PPOConfig:
     desired_kl: Optional[float] = None  # None: constant learning_rate (the paper)
     learning_rate_half_life: Optional[int] = None  # samples; None: constant learning_rate (the paper)
     normalize_observations: bool = False  # running mean/std inside the policy (gaitlab.normalization)
+    std_half_life: Optional[int] = None  # samples: the action std's ceiling halves every this many; None: no ceiling
+    std_floor: Optional[float] = None  # the action std never falls below this; None: no floor (the paper)
     policy_kwargs: PolicyKwargs = MISSING
 
 
@@ -350,6 +352,10 @@ def validate(cfg: Config) -> None:
              "must be a positive number of samples, or null for a constant rate")
     _require(not (cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl), "ppo.learning_rate_half_life",
              cfg.ppo.learning_rate_half_life, "and ppo.desired_kl both set the rate; choose one")
+    _require(cfg.ppo.std_half_life is None or cfg.ppo.std_half_life > 0, "ppo.std_half_life",
+             cfg.ppo.std_half_life, "must be a positive number of samples, or null for no ceiling")
+    _require(cfg.ppo.std_floor is None or 0 < cfg.ppo.std_floor, "ppo.std_floor", cfg.ppo.std_floor,
+             "must be > 0, or null for no floor")
     _require(cfg.ppo.target_kl is None or cfg.ppo.target_kl > 0, "ppo.target_kl", cfg.ppo.target_kl,
              "must be > 0, or null for no early stop")
     _require(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import math
 import sys
 import traceback
 from pathlib import Path
@@ -17,9 +18,9 @@ from stable_baselines3.common.logger import Logger
 import gaitlab
 from gaitlab import config as config_module
 # KLAdaptiveRate is also imported for the checkpoints that pickled it as gaitlab.train.KLAdaptiveRate.
-from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate, KLAdaptiveRate,
-                               PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag, StopOnSignal,
-                               TorchSettings, best_timesteps)
+from gaitlab.callbacks import (ActionStdBounds, Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate,
+                               KLAdaptiveRate, PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag,
+                               StopOnSignal, TorchSettings, best_timesteps)
 from gaitlab.config import Config, override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
@@ -197,6 +198,8 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         EpisodeLogger(episodes, clock, progress),
         # Before the checkpointer and the evaluation: both see the statistics of every rollout learned from.
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
+        *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
+          if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),

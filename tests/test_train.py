@@ -212,3 +212,32 @@ def test_a_branch_needs_a_checkpoint_file(trained_run):
 
     with pytest.raises(RunFolderError, match="not a checkpoint"):
         branch(trained_run / "model.zip")
+
+
+def test_a_learning_rate_half_life_halves_the_rate_every_that_many_samples(tiny_overrides):
+    from gaitlab.errors import ConfigError
+    from gaitlab.train import learning_rate
+
+    rate = learning_rate(compose(["ppo.learning_rate_half_life=1000", "train.total_timesteps=4000"]))
+    assert [rate(1 - samples / 4000) for samples in (0, 1000, 3000)] == pytest.approx([3e-4, 1.5e-4, 3.75e-5])
+    with pytest.raises(ConfigError, match="choose one"):
+        compose(["ppo.learning_rate_half_life=1000", "ppo.desired_kl=0.01"])
+    run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "ppo.learning_rate_half_life=512",
+                         "run.name=half"]))
+    logged = runs.read_csv(run.progress).dropna(subset=["train/learning_rate"])
+    for samples, logged_rate in zip(logged["time/total_timesteps"], logged["train/learning_rate"]):
+        # SB3 logs each update's rate with the next rollout: the rate of the update before these samples
+        assert logged_rate == pytest.approx(3e-4 * 0.5 ** ((samples - 256) / 512), rel=1e-6)
+
+
+def test_the_action_std_stays_under_its_halving_ceiling_and_above_its_floor(tiny_overrides):
+    from stable_baselines3 import PPO
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=2048", "ppo.std_half_life=512",
+                         "ppo.std_floor=0.3", "run.name=std"]))
+    logged = runs.read_csv(run.progress).dropna(subset=["train/std"])
+    # each logged std is that of the update before the logged samples, bounded at its rollout's start
+    for samples, std in zip(logged["time/total_timesteps"], logged["train/std"]):
+        assert std <= max(0.3, 0.5 ** ((samples - 512) / 512)) * 1.01
+    assert logged["train/std"].iloc[-1] == pytest.approx(0.3, abs=0.01)
+    assert PPO.load(run.model).policy.log_std.exp().min().item() >= 0.3 - 1e-6

@@ -18,6 +18,8 @@ learning_rate_half_life: null  # samples: the rate halves every this many (off i
 # SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
 # argument; gaitlab/normalization.py).
 target_kl: null
+std_half_life: null  # samples: the action std's ceiling halves every this many (off in the paper)
+std_floor: null      # the action std never falls below this (off in the paper)
 normalize_observations: false
 policy_kwargs:
   net_arch:

@@ -16,6 +16,8 @@ max_grad_norm: 0.5
 desired_kl: null
 learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 target_kl: 0.03
+std_half_life: null  # samples: the action std's ceiling halves every this many (off in the paper)
+std_floor: null      # the action std never falls below this (off in the paper)
 normalize_observations: true
 policy_kwargs:
   net_arch:
