@@ -15,6 +15,7 @@ def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():
     assert (cfg.ppo.name, cfg.sim.name) == ("stable", "fast")
     assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 1024, 5, 16)
     assert cfg.ppo.normalize_observations and cfg.ppo.target_kl == 0.03
+    assert (cfg.ppo.std_half_life, cfg.ppo.std_floor) == (1_000_000, 0.1)
     assert cfg.train.total_timesteps == 8_000_000 and cfg.train.eval_every > 0
 
 
@@ -23,6 +24,7 @@ def test_ppo_paper_sim_paper_is_the_papers_algorithm(tmp_path):
     assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 128, 10, 16)
     assert (cfg.ppo.learning_rate, cfg.ppo.clip_range, cfg.ppo.ent_coef) == (3e-4, 0.2, 0.0)
     assert cfg.ppo.target_kl is None and cfg.ppo.desired_kl is None and not cfg.ppo.normalize_observations
+    assert cfg.ppo.std_half_life is None and cfg.ppo.std_floor is None and cfg.ppo.learning_rate_half_life is None
     assert list(cfg.ppo.policy_kwargs.net_arch.pi) == [512, 512] == list(cfg.ppo.policy_kwargs.net_arch.vf)
     assert cfg.ppo.policy_kwargs.log_std_init == 0.0
     assert (cfg.sim.timestep, cfg.sim.substeps) == (0.0005, 60)

@@ -1,4 +1,4 @@
-description: "Recipe screening: PPO settings from scratch (style=paper, command=forward, sim=fast), each to 3 M samples"
+description: "Recipe screening: PPO settings from scratch (style=paper, command=forward, sim=fast), seed 0, about 3 M samples each"
 overrides: [sim=fast, train.total_timesteps=3000000]
 variants:
   paper: [ppo=paper]
@@ -7,4 +7,9 @@ variants:
   mb1024-std: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.policy_kwargs.log_std_init=-1]
   paper-norm: [ppo=paper, ppo.normalize_observations=true]
   mb1024-norm: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true]
+  mb1024-norm-kl0.01: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.desired_kl=0.01]
   mb1024-norm-tkl0.03: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.target_kl=0.03]
+  mb1024-norm-tkl0.03-std0.37: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.target_kl=0.03, ppo.policy_kwargs.log_std_init=-1]
+  mb1024-norm-tkl0.03-std0.61: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.target_kl=0.03, ppo.policy_kwargs.log_std_init=-0.5]
+  mb1024-norm-tkl0.03-half1M: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.target_kl=0.03, ppo.learning_rate_half_life=1000000]
+  mb1024-norm-tkl0.03-stdhalf1M: [ppo=paper, ppo.batch_size=1024, ppo.n_epochs=5, ppo.normalize_observations=true, ppo.target_kl=0.03, ppo.std_half_life=1000000, ppo.std_floor=0.1]
