@@ -15,7 +15,7 @@ def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():
     assert (cfg.ppo.name, cfg.sim.name) == ("stable", "fast")
     assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 1024, 5, 16)
     assert cfg.ppo.normalize_observations and cfg.ppo.target_kl == 0.03
-    assert (cfg.ppo.std_half_life, cfg.ppo.std_floor) == (1_000_000, 0.1)
+    assert cfg.ppo.std_half_life is None and cfg.ppo.std_floor is None and cfg.ppo.policy_kwargs.log_std_init == 0
     assert cfg.train.total_timesteps == 8_000_000 and cfg.train.eval_every > 0
 
 

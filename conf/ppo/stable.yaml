@@ -1,8 +1,7 @@
 # gaitlab's default recipe (docs/results.md, "The recipe study"): the paper's PPO with observation
-# normalization, 4 minibatches of 1024 x 5 epochs (20 Adam steps per update instead of 320), SB3's
-# early stop of an update's epochs once a minibatch's approx. KL passes 1.5 x 0.03, and an action
-# std that starts at 1 (to find the reference's gait) under a ceiling that halves every 1 M samples,
-# down to a floor of 0.1 (to let the gait settle). ppo=paper is the paper's algorithm unchanged.
+# normalization, 4 minibatches of 1024 x 5 epochs (20 Adam steps per update instead of 320) and
+# SB3's early stop of an update's epochs once a minibatch's approx. KL passes 1.5 x 0.03.
+# ppo=paper is the paper's algorithm unchanged.
 name: stable
 n_steps: 256
 batch_size: 1024
@@ -17,8 +16,8 @@ max_grad_norm: 0.5
 desired_kl: null
 learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 target_kl: 0.03
-std_half_life: 1000000  # samples: the action std's ceiling halves every this many
-std_floor: 0.1         # the action std never falls below this
+std_half_life: null  # samples: the action std's ceiling halves every this many (off: it destabilized, docs/results.md)
+std_floor: null      # the action std never falls below this
 normalize_observations: true
 policy_kwargs:
   net_arch:
