@@ -14,3 +14,14 @@ def test_the_shipped_policy_walks_for_five_seconds_at_the_commanded_speed(tmp_pa
     assert result["survival_steps"] == 167  # 5 s, no fall and no tracking termination
     assert result["period_velocity_error"] < 0.1
     assert result["clearance"] == pytest.approx(0.12, abs=0.02)
+
+
+def test_every_shipped_policy_is_the_policy_alone():
+    import zipfile
+
+    from gaitlab import policies
+
+    for model in POLICY.parent.glob("*/model.zip"):
+        with zipfile.ZipFile(model) as archive:
+            assert "policy.optimizer.pth" not in archive.namelist(), model
+        assert policies.load(model)[1].timesteps > 0
