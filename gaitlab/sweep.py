@@ -33,10 +33,10 @@ from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_stud
 SUMMARY_FILE = "summary.csv"
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
 STUDY_SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
-# Training samples/s with ppo=paper (16 envs x 256 steps, 512-512 nets), by sim option: stage (5)
-# of `gaitlab bench` and `gaitlab bench sim=fast` on an idle 2-core machine (docs/performance.md).
-MEASURED_SAMPLES_PER_SECOND = {"paper": 581.0, "fast": 1153.0}
-MEASURED_WHERE = "gaitlab bench's training rate with ppo=paper on an idle 2-core machine (docs/performance.md)"
+# Training samples/s by (sim, ppo) option: stage (5) of `gaitlab bench sim=S ppo=P` on an idle 2-core
+# machine (docs/performance.md). Other pairs count at their sim's ppo=paper rate, else sim=paper's.
+MEASURED_SAMPLES_PER_SECOND = {("paper", "paper"): 581.0, ("fast", "paper"): 1267.0, ("fast", "stable"): 1766.0}
+MEASURED_WHERE = "gaitlab bench's training rate on an idle 2-core machine (docs/performance.md)"
 
 
 @dataclass(frozen=True)
@@ -258,15 +258,16 @@ def _samples_left(run: Path, total: int) -> int:
 
 
 def _measured_rate(cfg: Config) -> float:
-    return MEASURED_SAMPLES_PER_SECOND.get(cfg.sim.name, MEASURED_SAMPLES_PER_SECOND["paper"])
+    rates = MEASURED_SAMPLES_PER_SECOND
+    return rates.get((cfg.sim.name, cfg.ppo.name), rates.get((cfg.sim.name, "paper"), rates[("paper", "paper")]))
 
 
 def _rate_text(samples_per_second: Optional[float]) -> str:
     """Where the estimate's rate comes from."""
     if samples_per_second:
         return f"{samples_per_second:g} samples/s (--samples-per-second)"
-    measured = ", ".join(f"sim={sim}: {rate:g}" for sim, rate in MEASURED_SAMPLES_PER_SECOND.items())
-    return (f"{measured} samples/s, {MEASURED_WHERE}; other sims count as sim=paper; "
+    measured = ", ".join(f"sim={sim} ppo={ppo}: {rate:g}" for (sim, ppo), rate in MEASURED_SAMPLES_PER_SECOND.items())
+    return (f"{measured} samples/s, {MEASURED_WHERE}; other options count at their sim's ppo=paper rate; "
             "--samples-per-second sets your own")
 
 

@@ -9,7 +9,7 @@ from gaitlab.vec_env import ThreadedVecEnv
 
 
 def _vec(model, n_envs, threads, overrides=()):
-    cfg = compose(list(overrides))
+    cfg = compose(["sim=paper", *overrides])  # the `model` fixture is built at the paper's physics
     return ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
 
 
@@ -42,7 +42,7 @@ def test_threads_give_the_same_results_as_one_by_one(model, actions):
 def test_equals_independent_single_envs(model, actions):
     observations, rewards, dones, _ = _rollout(_vec(model, 5, threads=2), actions)
     for i in range(5):
-        env = CassieSineEnv(compose([]), model=model)
+        env = CassieSineEnv(compose(["sim=paper"]), model=model)
         obs, _ = env.reset(seed=7 + i)
         np.testing.assert_array_equal(observations[0, i], obs)
         for step, action in enumerate(actions[:, i]):
