@@ -133,7 +133,7 @@ def test_info_terms_match_the_equations_on_real_states(env, seed):
 
 def test_authors_vertical_velocity_option_changes_only_performance(model):
     plain = CassieSineEnv(compose(["sim=paper"]), model=model)
-    authors = CassieSineEnv(compose(["task.penalize_vertical_velocity=true"]), model=model)
+    authors = CassieSineEnv(compose(["sim=paper", "task.penalize_vertical_velocity=true"]), model=model)
     for environment in (plain, authors):
         environment.reset(seed=3)
     action = np.full(10, 0.2)
