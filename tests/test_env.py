@@ -107,7 +107,7 @@ def test_pelvis_too_high_terminates(env):
 
 
 def _tracking_case(model, x_offset, truncate):
-    env = CassieSineEnv(compose([f"task.truncate_target={str(truncate).lower()}"]), model=model)
+    env = CassieSineEnv(compose(["sim=paper", f"task.truncate_target={str(truncate).lower()}"]), model=model)
     env.reset(seed=0)
     env.data.qpos[0] = x_offset
     mujoco.mj_forward(env.model, env.data)
@@ -138,7 +138,7 @@ def test_physics_blow_up_terminates_with_finite_observation(env):
 
 
 def test_truncated_not_terminated_after_episode_steps(model):
-    env = CassieSineEnv(compose(["task.episode_steps=5"]), model=model)
+    env = CassieSineEnv(compose(["sim=paper", "task.episode_steps=5"]), model=model)
     env.reset(seed=0)
     flags = [env.step(np.zeros(10))[2:4] for _ in range(5)]
     assert flags[:-1] == [(False, False)] * 4
