@@ -1,7 +1,6 @@
 """Observation normalization inside the policy: its statistics, where they are kept, and that they are used."""
 
 import numpy as np
-import pytest
 import torch
 from gymnasium.spaces import Box
 

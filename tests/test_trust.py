@@ -2,8 +2,6 @@
 
 import json
 import shutil
-from pathlib import Path
-
 import pandas as pd
 import pytest
 
@@ -37,7 +35,7 @@ def test_a_run_whose_checkpoints_are_all_torn_is_refused_and_left_byte_identical
 
 def test_a_torn_newest_checkpoint_falls_back_to_the_one_before_and_pruning_keeps_the_new_ones(checkpointed):
     found = runs.checkpoints(checkpointed)
-    (fallback, _), (newest, newest_path) = found[-2], found[-1]
+    (fallback, _), (_, newest_path) = found[-2], found[-1]
     newest_path.write_bytes(b"torn")
     resume(checkpointed.root, ["train.total_timesteps=2048"])
     episodes = runs.read_csv(checkpointed.episodes)
