@@ -17,6 +17,7 @@ task:
   nominal_pelvis_height: 1.03  # m, z_t of the commanded path (authors' code)
   truncate_target: false       # true: the authors' integer-truncated target (a bug that loosens eq. 9)
   penalize_vertical_velocity: false  # true: the authors' code adds v_z^2 to the velocity error (eq. 5)
+  resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode
 
 train:
   total_timesteps: 8000000     # the recipe walks within 2-3 M samples (docs/results.md); the authors' script: 4e7

@@ -302,7 +302,7 @@ class PeriodicEvaluation(BaseCallback):
         if self._env is None:
             self._env = gaitlab.make_env(self.cfg)
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
-        result = metrics.summarize(steps, self.cfg.style)
+        result = metrics.summarize(steps)
         walked = metrics.walks(result, self.cfg.task.episode_steps)
         mean = result["mean"]
         row = {"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3),

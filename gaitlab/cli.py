@@ -101,22 +101,42 @@ RunOverrides = Annotated[
 def evaluate_run(
     run: RunFolder,
     overrides: RunOverrides = None,
-    episodes: Annotated[int, typer.Option(min=1, help="Deterministic episodes; episode i resets with seed i.")] = 10,
+    episodes: Annotated[Optional[int], typer.Option(
+        min=1, help="Deterministic episodes (per grid point with --grid); episode i resets with seed i. "
+                    "Default: 10, with --grid 3.", show_default=False)] = None,
     out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval.", show_default=False)] = None,
     checkpoint: Annotated[Optional[Path], typer.Option(
         help="Evaluate this model file (e.g. RUN/checkpoints/step_N.zip) with the run's config.",
         show_default=False)] = None,
+    grid: Annotated[bool, typer.Option(
+        "--grid", help="Evaluate a conditioned run over a grid of styles x the paper's commands, within its "
+                       "ranges, into grid.csv (gaitlab plot RUN draws its style map).")] = False,
 ) -> None:
     """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
 
     Writes steps.parquet (one row per control step: phase, reference and foot heights, foot
-    velocities and contacts, pelvis position and velocity, command) and metrics.json (style
-    metrics per episode and their means) to RUN/eval/, prints the means on stderr and the folder.
+    velocities and contacts, pelvis position and velocity, command, asked style) and metrics.json
+    (style metrics per episode and their means) to RUN/eval/, prints the means on stderr and the
+    folder. A run trained on ranges (style=range, command=range) is evaluated at one point by
+    fixing its values, e.g. style.clearance=0.15 style.double_support_ratio=0.25 style.period=0.78
+    command.vx=0.3 command.vy=0.1; a value outside the trained range is refused.
     """
     with _reported_errors():
         from gaitlab.evaluate import evaluate
         from gaitlab.runs import RunPaths
 
+        if grid:
+            if overrides or checkpoint:
+                raise GaitlabError("--grid evaluates the run's own policy at its own grid points; "
+                                   "leave out overrides and --checkpoint")
+            from gaitlab.grid import evaluate_grid
+            from gaitlab.runs import EVAL_GRID
+
+            table = evaluate_grid(run, episodes or 3, out)
+            print(f"{int(table.walks.sum())} of {len(table)} grid points walk", file=sys.stderr)
+            print(Path(out or RunPaths(run).eval) / EVAL_GRID)
+            return
+        episodes = episodes or 10
         result = evaluate(run, episodes, overrides or [], out, checkpoint)
     model = result["model"]
     print(f"evaluated {model['path']} ({model['timesteps']} samples, sha256 {model['sha256'][:12]}…) in "
@@ -165,6 +185,11 @@ def render(
     seed: Annotated[int, typer.Option(help="Reset seed: the same episode as gaitlab eval's episode SEED.")] = 0,
     out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/render.",
                                                 show_default=False)] = None,
+    at: Annotated[Optional[list[str]], typer.Option(
+        "--at", metavar="SECONDS:KEY=VALUE[,KEY=VALUE]",
+        help="From SECONDS into the episode on, these style.* / command.* values (repeatable), e.g. "
+             "--at 6:style.clearance=0.2,style.period=0.72: one conditioned policy in several styles in turn.",
+        show_default=False)] = None,
 ) -> None:
     """Render an evaluation episode: an MP4 and PNG snapshots at the left foot's highest moments (Fig. 6-7).
 
@@ -173,9 +198,10 @@ def render(
     task.episode_steps=N shortens it. Prints the files written.
     """
     with _reported_errors():
+        from gaitlab.conditioning import parse_switch
         from gaitlab.render import render as render_episode
 
-        files = render_episode(run, seed, overrides or [], out)
+        files = render_episode(run, seed, overrides or [], out, [parse_switch(entry) for entry in at or []])
     for file in files:
         print(file)
 

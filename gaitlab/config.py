@@ -28,31 +28,57 @@ EXPERIMENT_NEUTRAL_KEYS = (
 )
 
 
+# A style or command value is a number (fixed, as in the paper) or a range [low, high] that each
+# episode draws from uniformly (`style=range`, `command=range`; gaitlab.conditioning).
+Value = Any  # float | [float, float]; OmegaConf's schemas cannot say "either"
+
+
 @dataclass
 class StyleConfig:
     """The reference's shape (eq. 11-12)."""
 
     name: str = MISSING
-    clearance: float = MISSING  # m, peak foot height h - dh
-    double_support_ratio: float = MISSING  # dh / h
-    period: float = MISSING  # s
+    clearance: Value = MISSING  # m, peak foot height h - dh
+    double_support_ratio: Value = MISSING  # dh / h
+    period: Value = MISSING  # s
+    observed: bool = False  # the observation holds the style: a style-conditioned policy (style=range)
 
     @property
     def amplitude(self) -> float:
-        """h of eq. 11 (m)."""
+        """h of eq. 11 (m), of a fixed style."""
         return self.clearance / (1.0 - self.double_support_ratio)
 
     @property
     def offset(self) -> float:
-        """dh of eq. 11 (m)."""
+        """dh of eq. 11 (m), of a fixed style."""
         return self.double_support_ratio * self.amplitude
+
+
+STYLE_KEYS = ("clearance", "double_support_ratio", "period")
+COMMAND_KEYS = ("vx", "vy")
 
 
 @dataclass
 class CommandConfig:
     name: str = MISSING
-    vx: float = MISSING  # m/s
-    vy: float = MISSING  # m/s
+    vx: Value = MISSING  # m/s
+    vy: Value = MISSING  # m/s
+
+
+def is_range(value: Any) -> bool:
+    """Whether a style or command value is a range [low, high] rather than a number."""
+    return isinstance(value, (list, tuple))
+
+
+def bounds(value: Any) -> tuple[float, float]:
+    """(low, high) of a range; (value, value) of a number."""
+    return (float(value[0]), float(value[1])) if is_range(value) else (float(value), float(value))
+
+
+def sampled_keys(cfg: "Config") -> list[str]:
+    """The style and command keys that hold ranges, e.g. ``["style.clearance", "command.vx"]``."""
+    return [f"{section}.{key}" for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS))
+            for key in keys if is_range(getattr(getattr(cfg, section), key))]
 
 
 @dataclass
@@ -140,6 +166,7 @@ class TaskConfig:
     nominal_pelvis_height: float = MISSING  # m
     truncate_target: bool = MISSING
     penalize_vertical_velocity: bool = MISSING
+    resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode
 
 
 @dataclass
@@ -238,7 +265,24 @@ def from_container(
     except OmegaConfBaseException as error:
         raise ConfigError(_omegaconf_message(error)) from None
     validate(cfg)
+    _check_within_ranges(data, cfg)
     return cfg
+
+
+def _check_within_ranges(data: dict[str, Any], cfg: Config) -> None:
+    """A value that replaces a range of `data` (a run's config) must lie inside it: a conditioned
+    policy knows only the styles and commands it was trained on."""
+    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
+        for key in keys:
+            trained = (data.get(section) or {}).get(key)
+            if not is_range(trained):
+                continue
+            low, high = bounds(trained)
+            value = getattr(getattr(cfg, section), key)
+            asked_low, asked_high = bounds(value)
+            if not low <= asked_low <= asked_high <= high:
+                raise ConfigError(f"{section}.{key}={value}: outside the range the run was trained on, "
+                                  f"[{low:g}, {high:g}]")
 
 
 def to_container(cfg: Config) -> dict[str, Any]:
@@ -303,9 +347,13 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
 def validate(cfg: Config) -> None:
     """Checks what the schema's types cannot: ranges, finiteness and the robot model's existence."""
     style, sim = cfg.style, cfg.sim
-    _require(style.clearance > 0, "style.clearance", style.clearance, "must be > 0 (m)")
+    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
+        for key in keys:
+            _check_value(f"{section}.{key}", getattr(getattr(cfg, section), key))
+    clearance, ratio, period = (bounds(getattr(style, key)) for key in STYLE_KEYS)
+    _require(clearance[0] > 0, "style.clearance", style.clearance, "must be > 0 (m)")
     _require(
-        0 <= style.double_support_ratio < 1,
+        0 <= ratio[0] and ratio[1] < 1,
         "style.double_support_ratio",
         style.double_support_ratio,
         "must be in [0, 1): dh must stay below h",
@@ -319,14 +367,13 @@ def validate(cfg: Config) -> None:
         f"must be a whole number of sim.timestep={sim.timestep}",
     )
     _require(
-        style.period >= 2 * sim.control_period,
+        period[0] >= 2 * sim.control_period,
         "style.period",
         style.period,
         f"must be > 0 and at least two control steps ({2 * sim.control_period:g} s)",
     )
-    for key in ("vx", "vy"):
-        value = getattr(cfg.command, key)
-        _require(math.isfinite(value), f"command.{key}", value, "must be a finite number (m/s)")
+    _require(cfg.task.resample_every is None or cfg.task.resample_every > 0, "task.resample_every",
+             cfg.task.resample_every, "must be a positive number of control steps, or null for once per episode")
     for key in ("total_timesteps", "n_envs", "checkpoint_every"):
         value = getattr(cfg.train, key)
         _require(value > 0, f"train.{key}", value, "must be a positive integer")
@@ -378,6 +425,20 @@ def _group_option(group: str, option: str) -> Any:
     """One group option's file as a config section, e.g. ``{"command": {...lateral.yaml...}}``."""
     group = group.lstrip("+~")
     return OmegaConf.create({group: OmegaConf.load(config_dir() / group / f"{option}.yaml")})
+
+
+def _check_value(key: str, value: Any) -> None:
+    """A style or command value: a finite number, or a non-empty range [low, high] of them."""
+    if is_range(value):
+        _require(len(value) == 2 and all(_is_number(v) for v in value), key, list(value),
+                 "a range is [low, high], two numbers")
+        _require(value[0] < value[1], key, list(value), "an empty range: low must be below high")
+    else:
+        _require(_is_number(value), key, value, "must be a finite number, or a range [low, high]")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _require(ok: bool, key: str, value: Any, allowed: str) -> None:

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
-from typing import Any, Iterable, Iterator
+from typing import Any, Iterable, Iterator, Sequence
 
 import pandas as pd
 from stable_baselines3.common.policies import BasePolicy
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import metrics, policies
+from gaitlab import conditioning, metrics, policies
 from gaitlab.config import Config
 from gaitlab.envs.cassie import CassieSineEnv
 from gaitlab.errors import GaitlabError, RunFolderError
@@ -29,7 +29,7 @@ STEP_COLUMNS = (
     "h_ref_left", "h_ref_right", "h_foot_left", "h_foot_right", "v_foot_left", "v_foot_right",
     "contact_left", "contact_right",
     "pelvis_x", "pelvis_y", "pelvis_z", "pelvis_vx", "pelvis_vy",
-    "command_vx", "command_vy",
+    "command_vx", "command_vy", *metrics.STYLE_COLUMNS,
 )
 
 
@@ -68,7 +68,7 @@ def evaluate(
         raise RunFolderError(f"{checkpoint}: no such model file")
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     steps = rollouts(cfg, policy, range(episodes))
-    result = {**metrics.summarize(steps, cfg.style), **provenance(source, overrides)}
+    result = {**metrics.summarize(steps), **provenance(source, overrides)}
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
     return result
 
@@ -119,14 +119,23 @@ def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: CassieS
     return pd.DataFrame(rows, columns=list(STEP_COLUMNS))
 
 
-def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int) -> Iterator[dict[str, Any]]:
+def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int,
+                    switches: Sequence[tuple[float, Config]] = ()) -> Iterator[dict[str, Any]]:
     """Steps one deterministic episode and yields a steps row (without "episode") after each control step.
 
-    The env is at that step when the row is yielded, so a caller can render it.
+    The env is at that step when the row is yielded, so a caller can render it. At each (seconds,
+    config) of `switches`, in time order, the env switches to that config's style and command.
     """
+    policies.check_fits(policy, env.observation_space)
     obs, _ = env.reset(seed=seed)
+    pending = sorted(switches, key=lambda switch: switch[0])
     done = False
     while not done:
+        if pending and env.time >= pending[0][0] - 1e-9:
+            cfg = pending.pop(0)[1]
+            env.switch(conditioning.draw_style(cfg.style, env.np_random),
+                       conditioning.draw_command(cfg.command, env.np_random))
+            obs = env.observation()
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, terminated, truncated, info = env.step(action)
         done = terminated or truncated
@@ -145,6 +154,7 @@ def _record(env: CassieSineEnv, info: dict[str, Any]) -> dict[str, Any]:
     command_vx, command_vy = info["command"]
     row.update(pelvis_x=x, pelvis_y=y, pelvis_z=z, pelvis_vx=vx, pelvis_vy=vy,
                command_vx=command_vx, command_vy=command_vy)
+    row.update(metrics.style_columns(info["style"]))
     return row
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from gaitlab import reference
-from gaitlab.config import StyleConfig
+from gaitlab.config import STYLE_KEYS, StyleConfig, is_range
 from gaitlab.envs.constants import SIDES
 from gaitlab.progress import RECENT_EPISODES
 
@@ -37,26 +37,37 @@ METRIC_KEYS = (
 )
 
 
-def swings(contact: np.ndarray) -> list[slice]:
+# m: an airborne run that never rises this high is a stance foot rocking on its edge, not a step.
+# (In the default policy's evaluations such runs last one control step and stay under 3 mm, while
+# its steps last 9-11 steps and peak at 0.12 m; counting them halved the clearance and shortened
+# the stride period by a sixth.)
+MIN_SWING_HEIGHT = 0.01
+
+
+def swings(contact: np.ndarray, height: np.ndarray) -> list[slice]:
     """The complete swings of one foot.
 
-    A swing is a maximal run of steps out of contact. It is complete when it begins after a step in
-    contact (lift-off) and ends before one (touch-down); a run cut off by the start or the end of
-    the trace is left out, as its peak and its timing are unknown.
+    A swing is a maximal run of steps out of contact that rises to MIN_SWING_HEIGHT or more. It is
+    complete when it begins after a step in contact (lift-off) and ends before one (touch-down); a
+    run cut off by the start or the end of the trace is left out, as its peak and its timing are
+    unknown.
 
     Args:
         contact: (n,) whether the foot touches anything at each step.
+        height: (n,) the foot's height (m) at each step.
 
     Returns:
         Index slices of the airborne steps, from the lift-off step to the last airborne step.
     """
     airborne = ~np.asarray(contact, dtype=bool)
+    height = np.asarray(height)
     change = np.diff(airborne.astype(np.int8))
     lift_offs = np.flatnonzero(change == 1) + 1  # first airborne step
     touch_downs = np.flatnonzero(change == -1) + 1  # first step back in contact
     if lift_offs.size:
         touch_downs = touch_downs[touch_downs > lift_offs[0]]
-    return [slice(start, stop) for start, stop in zip(lift_offs, touch_downs)]
+    runs = (slice(start, stop) for start, stop in zip(lift_offs, touch_downs))
+    return [run for run in runs if height[run].max() >= MIN_SWING_HEIGHT]
 
 
 def swing_peaks(height: np.ndarray, contact: np.ndarray) -> np.ndarray:
@@ -67,7 +78,8 @@ def swing_peaks(height: np.ndarray, contact: np.ndarray) -> np.ndarray:
         contact: (n, feet) foot contacts.
     """
     height, contact = np.asarray(height), np.asarray(contact)
-    return np.array([height[s, foot].max() for foot in range(height.shape[1]) for s in swings(contact[:, foot])])
+    return np.array([height[s, foot].max() for foot in range(height.shape[1])
+                     for s in swings(contact[:, foot], height[:, foot])])
 
 
 def clearance(height: np.ndarray, contact: np.ndarray) -> float:
@@ -78,7 +90,7 @@ def clearance(height: np.ndarray, contact: np.ndarray) -> float:
     return _mean(swing_peaks(height, contact))
 
 
-def stride_period(contact: np.ndarray, time: np.ndarray) -> float:
+def stride_period(contact: np.ndarray, height: np.ndarray, time: np.ndarray) -> float:
     """Mean time (s) between successive touch-downs of the same foot, pooled over the feet.
 
     A touch-down is the first in-contact step after a complete swing. NaN when no foot touched
@@ -86,10 +98,12 @@ def stride_period(contact: np.ndarray, time: np.ndarray) -> float:
 
     Args:
         contact: (n, feet) foot contacts.
+        height: (n, feet) foot heights (m).
         time: (n,) time of each step (s).
     """
-    contact, time = np.asarray(contact), np.asarray(time)
-    intervals = [np.diff([time[s.stop] for s in swings(contact[:, foot])]) for foot in range(contact.shape[1])]
+    contact, height, time = np.asarray(contact), np.asarray(height), np.asarray(time)
+    intervals = [np.diff([time[s.stop] for s in swings(contact[:, foot], height[:, foot])])
+                 for foot in range(contact.shape[1])]
     return _mean(np.concatenate(intervals))
 
 
@@ -154,7 +168,10 @@ def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
 
 
 def style_targets(style: StyleConfig) -> dict[str, float]:
-    """What the style asks for: peak clearance h - dh (m), double-support share, period T (s)."""
+    """What the style asks for: peak clearance h - dh (m), double-support share, period T (s); NaN
+    for a style of ranges, which asks for no one value."""
+    if any(is_range(getattr(style, key)) for key in STYLE_KEYS):
+        return dict.fromkeys(("clearance_target", "double_support_fraction_target", "stride_period_target"), math.nan)
     return {
         "clearance_target": style.clearance,
         "double_support_fraction_target": float(reference.double_support_fraction(style)),
@@ -162,8 +179,25 @@ def style_targets(style: StyleConfig) -> dict[str, float]:
     }
 
 
-def episode_metrics(episode: pd.DataFrame, style: StyleConfig) -> dict[str, float]:
-    """All metrics (METRIC_KEYS) of one episode's rows of a steps DataFrame, for the style it was asked for."""
+# The style each step of a steps DataFrame was asked for (a conditioned env draws one per episode).
+STYLE_COLUMNS = tuple(f"style_{key}" for key in STYLE_KEYS)
+
+
+def style_columns(style: StyleConfig) -> dict[str, float]:
+    """A steps row's STYLE_COLUMNS for the style in effect."""
+    return {f"style_{key}": float(getattr(style, key)) for key in STYLE_KEYS}
+
+
+def episode_style(episode: pd.DataFrame) -> StyleConfig:
+    """The style one episode's steps were asked for: its first row's STYLE_COLUMNS."""
+    first = episode.iloc[0]
+    return StyleConfig(name="", **{key: float(first[f"style_{key}"]) for key in STYLE_KEYS})
+
+
+def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
+    """All metrics (METRIC_KEYS) of one episode's rows of a steps DataFrame, for the style it was
+    asked for (its STYLE_COLUMNS)."""
+    style = episode_style(episode)
     time = episode["t"].to_numpy()
     contact = feet(episode, "contact").astype(bool)
     height = feet(episode, "h_foot")
@@ -176,21 +210,21 @@ def episode_metrics(episode: pd.DataFrame, style: StyleConfig) -> dict[str, floa
                                                        style.period),
         "clearance": clearance(height, contact),
         "double_support_fraction": double_support_fraction(contact, time),
-        "stride_period": stride_period(contact, time),
+        "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
         **style_targets(style),
     }
     return {key: values[key] for key in METRIC_KEYS}
 
 
-def summarize(steps: pd.DataFrame, style: StyleConfig) -> dict[str, Any]:
+def summarize(steps: pd.DataFrame) -> dict[str, Any]:
     """Metrics of every episode in a steps DataFrame and their means.
 
     Returns:
         ``{"episodes": [metrics of episode 0, 1, ...], "mean": {...}}`` with the same keys
         (METRIC_KEYS); a mean is over the episodes that define the metric, NaN if none does.
     """
-    episodes = [episode_metrics(rows, style) for _, rows in steps.groupby("episode", sort=True)]
+    episodes = [episode_metrics(rows) for _, rows in steps.groupby("episode", sort=True)]
     mean = {key: _mean(np.array([e[key] for e in episodes], dtype=float)) for key in METRIC_KEYS}
     return {"episodes": episodes, "mean": mean}
 

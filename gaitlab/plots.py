@@ -26,7 +26,8 @@ from gaitlab import config as config_module
 from gaitlab import metrics, reference
 from gaitlab.config import GROUPS, Config, StyleConfig
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.runs import EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
+from gaitlab.grid import GRID_COLUMNS
+from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
 
 FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
@@ -69,6 +70,7 @@ class RunData:
     steps: Optional[pd.DataFrame]  # eval/steps.parquet; None when not evaluated
     metrics: Optional[dict[str, Any]]  # eval/metrics.json
     evaluations: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)  # eval.csv; may be empty
+    grid: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)  # eval/grid.csv; may be empty
 
     @property
     def seed(self) -> int:
@@ -220,6 +222,62 @@ def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize="small",
                title=title, title_fontsize="small")
+
+
+# Tolerances the style map draws around its identity lines (the any-style issue's goals).
+CLEARANCE_TOLERANCE = 0.02  # m
+PERIOD_TOLERANCE = 0.05  # share of the asked period
+GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
+
+
+def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") -> Figure:
+    """The style map of a conditioned policy (eval/grid.csv): asked against measured clearance, stride
+    period and double support, and velocity error, one marker per grid point (shape: command; hollow:
+    some episode fell before `episode_steps`)."""
+    fig = Figure(figsize=(10.0, 8.5), layout="constrained")
+    (clearance, period), (support, velocity) = fig.subplots(2, 2)
+    commands = list(dict.fromkeys(zip(grid.command_vx, grid.command_vy)))
+    survived = (grid.survival_min >= episode_steps).to_numpy()
+    for index, command in enumerate(commands):
+        rows = ((grid.command_vx == command[0]) & (grid.command_vy == command[1])).to_numpy()
+        marker = GRID_COMMAND_MARKERS[index % len(GRID_COMMAND_MARKERS)]
+        label = f"command ({command[0]:g}, {command[1]:g}) m/s"
+        for ax, x, y in ((clearance, "clearance_target", "clearance"), (period, "stride_period_target", "stride_period"),
+                         (support, "style_double_support_ratio", "double_support_fraction"),
+                         (velocity, None, "velocity_error")):
+            xs = np.flatnonzero(rows) if x is None else grid[x].to_numpy()[rows]
+            ys = grid[y].to_numpy(dtype=float)[rows]
+            lasted = survived[rows]
+            ax.plot(xs[lasted], ys[lasted], marker, color=f"C{index}", ms=5, ls="none", label=label)
+            ax.plot(xs[~lasted], ys[~lasted], marker, mfc="none", color=f"C{index}", ms=5, ls="none")
+    _identity(clearance, grid.clearance_target, lambda v: v - CLEARANCE_TOLERANCE, lambda v: v + CLEARANCE_TOLERANCE)
+    clearance.set(xlabel="asked clearance h − Δh (m)", ylabel="measured clearance (m)",
+                  title=f"(a) clearance (band ±{CLEARANCE_TOLERANCE:g} m)")
+    _identity(period, grid.stride_period_target, lambda v: v * (1 - PERIOD_TOLERANCE),
+              lambda v: v * (1 + PERIOD_TOLERANCE))
+    period.set(xlabel="asked period T (s)", ylabel="measured stride period (s)",
+               title=f"(b) stride period (band ±{PERIOD_TOLERANCE:.0%})")
+    ratios = np.linspace(grid.style_double_support_ratio.min(), grid.style_double_support_ratio.max(), 50)
+    support.plot(ratios, 4 * np.arcsin(ratios) / (2 * np.pi), color="0.4", lw=1, label="reference's share")
+    support.set(xlabel="asked double-support ratio Δh/h", ylabel="measured double-support fraction",
+                title="(c) double support (line: the reference's, 4 asin(Δh/h) / 2π)")
+    velocity.axhline(metrics.WALK_VELOCITY_ERROR, color="0.4", ls=":", lw=1)
+    velocity.set(xlabel="grid point", ylabel="velocity error (m/s)",
+                 title=f"(d) velocity error (dotted: {metrics.WALK_VELOCITY_ERROR} m/s)")
+    for ax in (clearance, period, support, velocity):
+        ax.grid(alpha=0.3)
+    handles, labels = clearance.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize="small",
+               title=f"hollow: an episode fell before {episode_steps} steps", title_fontsize="small")
+    walking = int(grid.walks.astype(bool).sum())
+    fig.suptitle(f"{title + ': ' if title else ''}style map, {walking} of {len(grid)} grid points walk")
+    return fig
+
+
+def _identity(ax, asked: pd.Series, low, high) -> None:
+    values = np.linspace(float(asked.min()), float(asked.max()), 2)
+    ax.plot(values, values, color="0.4", lw=1)
+    ax.fill_between(values, low(values), high(values), color="0.9", lw=0)
 
 
 def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[Mapping[str, str]] = None) -> Figure:
@@ -602,16 +660,17 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     progress = _read_log(paths.progress, "PPO statistics", [PROGRESS_SAMPLES]).rename(
         columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
+    grid = _read_log(paths.eval / EVAL_GRID, "style map", list(GRID_COLUMNS))
     evaluations = _read_log(paths.evaluations, "evaluations during training",
                             ["timesteps", "wall_s", "walks", *(column for column, _, _ in EVALUATION_PANELS)])
-    if episodes.empty and steps is None:
+    if episodes.empty and steps is None and grid.empty:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
     status = read_status(paths)
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
     # A shipped policy (assets/policies/NAME) has a model but no status of a run in progress.
     state = str(status.get("state", "policy" if paths.model.is_file() else ""))
-    return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations)
+    return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations, grid)
 
 
 def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:
@@ -649,7 +708,8 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     groups = comparisons(runs)
     configs = [group.config for group in groups]
     colors = default_colors([group.label for group in groups])  # one color per comparison in every figure
-    written = _save(reference_figure(_distinct_styles(groups)), folder / "reference_curves")
+    styles = _distinct_styles(groups)
+    written = _save(reference_figure(styles), folder / "reference_curves") if styles else []
     curves = {g.label: [r.episodes for r in g.runs if not r.episodes.empty] for g in groups}
     curves = {label: frames for label, frames in curves.items() if frames}
     if curves:
@@ -669,6 +729,10 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     if evaluated:
         written += _save(pelvis_paths_figure(evaluated, colors), folder / "pelvis_paths")
         written += _save(foot_heights_figure(evaluated, foot_heights_title(configs), colors), folder / "foot_heights")
+    mapped = [run for run in runs if not run.grid.empty]
+    for run in mapped:
+        name = "style_map" if len(mapped) == 1 else f"style_map_{run.paths.root.name}"
+        written += _save(style_map_figure(run.grid, run.config.task.episode_steps, run.paths.root.name), folder / name)
     table = summary_table(groups, root)
     write_atomic(folder / "summary.csv", table.to_csv(index=False))
     write_atomic(folder / "summary.md", summary_markdown(table))
@@ -686,6 +750,8 @@ def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:
     styles: dict[str, StyleConfig] = {}
     for group in groups:
         style = group.config.style
+        if any(key.startswith("style.") for key in config_module.sampled_keys(group.config)):
+            continue  # a conditioned run's style is a range: no one reference to draw
         if style not in styles.values():
             styles[group.label if style.name in styles else style.name] = style
     return styles

@@ -22,7 +22,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-from gaitlab.errors import RunFolderError, first_line
+from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import RunPaths, checkpoints, write_atomic
 
 MODEL_FILE = "model.zip"
@@ -74,6 +74,16 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
               file=sys.stderr)
         return loaded
     raise RunFolderError(f"{path}: no {MODEL_FILE} or readable checkpoint in it yet")
+
+
+def check_fits(policy: ActorCriticPolicy, observation_space) -> None:
+    """One line if the policy observes another number of values than the env gives (e.g. a
+    style-conditioned policy in an env of one fixed style: style.observed differs)."""
+    wanted, given = policy.observation_space.shape, observation_space.shape
+    if wanted != given:
+        raise ConfigError(f"the policy observes {wanted[0]} values, the env of this config gives {given[0]}: "
+                          "a style-conditioned policy (style.observed=true) needs its own style keys fixed, "
+                          "e.g. style.clearance=0.15, not another style option")
 
 
 def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:

@@ -13,7 +13,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -34,6 +34,7 @@ def render(
     seed: int = 0,
     overrides: list[str] | tuple[str, ...] = (),
     out: Path | str | None = None,
+    schedule: Sequence[tuple[float, Sequence[str]]] = (),
 ) -> list[Path]:
     """Renders one deterministic evaluation episode of a run's policy.
 
@@ -48,6 +49,10 @@ def render(
         overrides: ``key=value`` or ``group=option`` changes to the run's config, e.g.
             ``task.episode_steps=200`` for a shorter video.
         out: the folder to write; RUN/render by default.
+        schedule: (seconds, overrides) pairs: from that time in the episode on, the style and
+            command of the run's config with `overrides` and those overrides, e.g.
+            ``[(6.0, ["style.clearance=0.2"])]``; for a conditioned run, one policy walking several
+            styles in turn.
 
     Returns:
         The video's path, then the snapshots'.
@@ -57,10 +62,11 @@ def render(
         GaitlabError: MuJoCo found no OpenGL context, or the child process failed.
     """
     open_run(run)  # a missing run is reported here, before any child process starts
+    schedule = [(float(time), list(keys)) for time, keys in schedule]
     if "mujoco" in sys.modules:
-        return _render_in_child(run, seed, overrides, out)
+        return _render_in_child(run, seed, overrides, out, schedule)
     os.environ.update(gl_environment())
-    return _render_here(run, seed, overrides, out)
+    return _render_here(run, seed, overrides, out, schedule)
 
 
 def gl_environment() -> dict[str, str]:
@@ -83,7 +89,7 @@ def snapshot_steps(height: np.ndarray, contact: np.ndarray, limit: int = MAX_SNA
         the highest step of all (none for an empty trace).
     """
     height = np.asarray(height)
-    peaks = [s.start + int(np.argmax(height[s])) for s in metrics.swings(contact)]
+    peaks = [s.start + int(np.argmax(height[s])) for s in metrics.swings(contact, height)]
     if not peaks:
         return [int(np.argmax(height))] if height.size else []
     return sorted(sorted(peaks, key=lambda step: height[step], reverse=True)[:limit])
@@ -92,12 +98,15 @@ def snapshot_steps(height: np.ndarray, contact: np.ndarray, limit: int = MAX_SNA
 # --- in this process ------------------------------------------------------------------------------
 
 
-def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None) -> list[Path]:
+def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, schedule) -> list[Path]:
     # Imports MuJoCo, so only after MUJOCO_GL is settled.
     from gaitlab.policies import load_policy
 
     paths = open_run(run)
     cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
+    # Every switch is checked (e.g. against a conditioned run's ranges) before minutes of rendering.
+    switches = [(time, config_module.load(paths.config, [*overrides, *keys], allow_groups=True))
+                for time, keys in schedule]
     policy = load_policy(paths.root, cfg.train.device)
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
@@ -107,7 +116,7 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None) 
     renderer = open_renderer(env.model)
     try:
         video = folder / VIDEO_FILE
-        rows, poses = _write_video(env, policy, seed, renderer, video, fps=1.0 / cfg.sim.control_period)
+        rows, poses = _write_video(env, policy, seed, switches, renderer, video, fps=1.0 / cfg.sim.control_period)
         snapshots = _write_snapshots(env, renderer, rows, poses, folder)
     finally:
         renderer.close()
@@ -124,7 +133,8 @@ def _frame(renderer, env, shadows_and_reflections: bool) -> np.ndarray:
     return renderer.render()
 
 
-def _write_video(env, policy, seed: int, renderer, path: Path, fps: float) -> tuple[list[dict], list[np.ndarray]]:
+def _write_video(env, policy, seed: int, switches, renderer, path: Path,
+                 fps: float) -> tuple[list[dict], list[np.ndarray]]:
     """Streams the episode's frames into an MP4 (moved into place when complete); returns its steps rows and poses."""
     import imageio.v2 as imageio
 
@@ -136,7 +146,7 @@ def _write_video(env, policy, seed: int, renderer, path: Path, fps: float) -> tu
     writer = imageio.get_writer(partial, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=16,
                                 ffmpeg_log_level="error")
     try:
-        for row in episode_records(env, policy, seed):
+        for row in episode_records(env, policy, seed, switches):
             writer.append_data(_frame(renderer, env, shadows_and_reflections=False))
             rows.append(row)
             poses.append(env.data.qpos.copy())
@@ -174,8 +184,9 @@ def _write_snapshots(env, renderer, rows: list[dict], poses: list[np.ndarray], f
 # --- in a child process ---------------------------------------------------------------------------
 
 
-def _render_in_child(run: Path | str, seed: int, overrides, out: Path | str | None) -> list[Path]:
-    request = {"run": str(run), "seed": seed, "overrides": list(overrides), "out": None if out is None else str(out)}
+def _render_in_child(run: Path | str, seed: int, overrides, out: Path | str | None, schedule) -> list[Path]:
+    request = {"run": str(run), "seed": seed, "overrides": list(overrides), "out": None if out is None else str(out),
+               "schedule": schedule}
     # The child imports this gaitlab even when it is not installed, only on sys.path.
     source = str(Path(gaitlab.__file__).resolve().parents[1])
     python_path = os.pathsep.join(filter(None, [source, os.environ.get("PYTHONPATH")]))
@@ -207,7 +218,7 @@ def _child_main(request: str) -> int:
     args = json.loads(request)
     os.environ.update(gl_environment())
     try:
-        files = _render_here(args["run"], args["seed"], args["overrides"], args["out"])
+        files = _render_here(args["run"], args["seed"], args["overrides"], args["out"], args["schedule"])
     except GaitlabError as error:
         print(json.dumps({"error": str(error), "type": type(error).__name__}))
         return 2

@@ -15,7 +15,9 @@ def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():
     assert (cfg.ppo.name, cfg.sim.name) == ("stable", "fast")
     assert (cfg.ppo.n_steps, cfg.ppo.batch_size, cfg.ppo.n_epochs, cfg.train.n_envs) == (256, 1024, 5, 16)
     assert cfg.ppo.normalize_observations and cfg.ppo.target_kl == 0.03
-    assert cfg.ppo.std_half_life is None and cfg.ppo.std_floor is None and cfg.ppo.policy_kwargs.log_std_init == 0
+    # The std's ceiling and the learning rate halve together every 1 M samples; the std starts at 1.
+    assert (cfg.ppo.std_half_life, cfg.ppo.learning_rate_half_life, cfg.ppo.std_floor) == (1_000_000, 1_000_000, 0.1)
+    assert cfg.ppo.desired_kl is None and cfg.ppo.policy_kwargs.log_std_init == 0
     assert cfg.train.total_timesteps == 8_000_000 and cfg.train.eval_every > 0
 
 
@@ -64,7 +66,7 @@ def test_fields_are_overridable_and_typed():
     ("style.clerance=0.1", "style.clerance=0.1: unknown key; style has: name, clearance"),
     ("style.clearance=-0.1", "style.clearance=-0.1: must be > 0"),
     ("style.double_support_ratio=1.0", "style.double_support_ratio=1.0: must be in [0, 1)"),
-    ("style.period=0", "style.period=0.0: must be > 0"),
+    ("style.period=0", "style.period=0: must be > 0"),
     ("style.period=0.05", "at least two control steps"),
     ("command.vx=nan", "command.vx=nan: must be a finite number"),
     ("command.vx=fast", "command.vx"),

@@ -32,8 +32,9 @@ def walking_trace(periods: int) -> dict[str, np.ndarray]:
     return {"t": DT * np.arange(1, n + 1), "contact": contact, "height": height}
 
 
-def steps_frame(trace: dict[str, np.ndarray], episode: int = 0, error: float = 0.0) -> pd.DataFrame:
-    """A steps DataFrame (gaitlab.evaluate's columns) of a trace, commanded 0.6 m/s forward."""
+def steps_frame(trace: dict[str, np.ndarray], episode: int = 0, error: float = 0.0,
+                style: StyleConfig = PAPER) -> pd.DataFrame:
+    """A steps DataFrame (gaitlab.evaluate's columns) of a trace, commanded 0.6 m/s forward in `style`."""
     n = len(trace["t"])
     frame = {"episode": episode, "step": np.arange(1, n + 1), "t": trace["t"], "phase": 0.0}
     for foot, side in enumerate(metrics.SIDES):
@@ -42,16 +43,30 @@ def steps_frame(trace: dict[str, np.ndarray], episode: int = 0, error: float = 0
         frame[f"contact_{side}"] = trace["contact"][:, foot]
         frame[f"v_foot_{side}"] = 0.0
     return pd.DataFrame({**frame, "pelvis_x": 0.0, "pelvis_y": 0.0, "pelvis_z": 1.0, "pelvis_vx": 0.6,
-                         "pelvis_vy": 0.0, "command_vx": 0.6, "command_vy": 0.0})
+                         "pelvis_vy": 0.0, "command_vx": 0.6, "command_vy": 0.0, **metrics.style_columns(style)})
 
 
 def test_swings_are_complete_airborne_runs_only():
     #                          0  1  2  3  4  5  6  7  8
     contact = np.array([0, 1, 0, 0, 1, 0, 1, 1, 0], dtype=bool)
+    height = np.where(contact, 0.0, 0.05)
     # steps 0 (cut by the start) and 8 (cut by the end) are not complete swings
-    assert metrics.swings(contact) == [slice(2, 4), slice(5, 6)]
-    assert metrics.swings(np.ones(5, dtype=bool)) == []
-    assert metrics.swings(np.zeros(5, dtype=bool)) == []
+    assert metrics.swings(contact, height) == [slice(2, 4), slice(5, 6)]
+    assert metrics.swings(np.ones(5, dtype=bool), np.zeros(5)) == []
+    assert metrics.swings(np.zeros(5, dtype=bool), np.full(5, 0.05)) == []
+
+
+def test_a_stance_foot_rocking_off_the_ground_for_a_moment_is_not_a_step():
+    trace = walking_trace(periods=5)
+    contact, time, height = trace["contact"].copy(), trace["t"], trace["height"].copy()
+    # The left foot leaves the ground by 3 mm for one step in the middle of each of its stances.
+    for start in range(STANDING_STEPS, len(time), PERIOD_STEPS):
+        contact[start + 20, 0], height[start + 20, 0] = False, 0.003
+    assert metrics.clearance(height, contact) == pytest.approx((LEFT_PEAK + RIGHT_PEAK) / 2)
+    assert metrics.stride_period(contact, height, time) == pytest.approx(28 * DT)
+    # Just under MIN_SWING_HEIGHT is still rocking; at it, a step.
+    height[STANDING_STEPS + 20, 0] = metrics.MIN_SWING_HEIGHT
+    assert len(metrics.swings(contact[:, 0], height[:, 0])) == 5 + 1
 
 
 def test_walking_trace_gives_the_gait_it_was_built_with():
@@ -63,7 +78,7 @@ def test_walking_trace_gives_the_gait_it_was_built_with():
     assert metrics.double_support_fraction(contact, time) == pytest.approx(8 / 28)
     assert contact.all(axis=1).mean() > 8 / 28
     # Touch-downs of each foot are one period apart.
-    assert metrics.stride_period(contact, time) == pytest.approx(28 * DT)
+    assert metrics.stride_period(contact, height, time) == pytest.approx(28 * DT)
 
 
 def test_velocity_error_is_the_mean_norm_after_the_warm_up():
@@ -98,13 +113,13 @@ def test_following_the_reference_exactly_meets_its_clearance_and_period():
     contact = heights == 0.0
     # T = 28 control steps, so the peaks (a quarter period in) are sampled exactly.
     assert metrics.clearance(heights, contact) == pytest.approx(PAPER.clearance)
-    assert metrics.stride_period(contact, time) == pytest.approx(PAPER.period)
+    assert metrics.stride_period(contact, heights, time) == pytest.approx(PAPER.period)
     assert metrics.imitation_rmse(heights, heights) == 0.0
 
 
 def test_episode_too_short_for_a_swing_gives_nan_and_json_null():
     short = {"t": DT * np.arange(1, 21), "contact": np.ones((20, 2), dtype=bool), "height": np.zeros((20, 2))}
-    values = metrics.episode_metrics(steps_frame(short), PAPER)
+    values = metrics.episode_metrics(steps_frame(short))
     for key in ("velocity_error", "period_velocity_error", "clearance", "double_support_fraction", "stride_period"):
         assert math.isnan(values[key]), key
     assert values["survival_steps"] == 20
@@ -116,7 +131,7 @@ def test_summary_has_the_same_keys_per_episode_and_in_the_mean_with_targets_besi
     walking = steps_frame(walking_trace(periods=5), episode=0, error=0.01)
     short = steps_frame({"t": DT * np.arange(1, 21), "contact": np.ones((20, 2), dtype=bool),
                          "height": np.zeros((20, 2))}, episode=1)
-    result = metrics.summarize(pd.concat([walking, short]), PAPER)
+    result = metrics.summarize(pd.concat([walking, short]))
     assert [list(e) for e in result["episodes"]] == [list(metrics.METRIC_KEYS)] * 2
     assert list(result["mean"]) == list(metrics.METRIC_KEYS)
     mean = result["mean"]
@@ -142,3 +157,20 @@ def test_first_success_is_when_the_rolling_mean_survival_reaches_300():
     assert (samples, seconds) == (89_000.0, 890.0)  # row 64 + 26 - 1 = 89
     assert all(np.isnan(first_success(episodes.iloc[:80])))
     assert all(np.isnan(first_success(episodes.iloc[:10])))
+
+
+def test_each_episode_is_measured_against_its_own_asked_style():
+    clearance_0_20 = StyleConfig(name="", clearance=0.20, double_support_ratio=0.3, period=0.72)
+    result = metrics.summarize(pd.concat([steps_frame(walking_trace(periods=5), episode=0),
+                                          steps_frame(walking_trace(periods=5), episode=1, style=clearance_0_20)]))
+    first, second = result["episodes"]
+    assert (first["clearance_target"], first["stride_period_target"]) == (0.12, 0.84)
+    assert (second["clearance_target"], second["stride_period_target"]) == (0.20, 0.72)
+    assert second["double_support_fraction_target"] == pytest.approx(4 * math.asin(0.3) / (2 * math.pi))
+    # The same measured gait: only the targets beside it differ.
+    assert first["clearance"] == second["clearance"]
+
+
+def test_a_style_of_ranges_asks_for_no_one_value():
+    ranged = StyleConfig(name="range", clearance=[0.08, 0.22], double_support_ratio=0.2, period=0.84)
+    assert all(math.isnan(value) for value in metrics.style_targets(ranged).values())

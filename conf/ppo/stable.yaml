@@ -1,6 +1,9 @@
 # gaitlab's default recipe (docs/results.md, "The recipe study"): the paper's PPO with observation
-# normalization, 4 minibatches of 1024 x 5 epochs (20 Adam steps per update instead of 320) and
-# SB3's early stop of an update's epochs once a minibatch's approx. KL passes 1.5 x 0.03.
+# normalization, 4 minibatches of 1024 x 5 epochs (20 Adam steps per update instead of 320), SB3's
+# early stop of an update's epochs once a minibatch's approx. KL passes 1.5 x 0.03, and a ceiling on
+# the action std and a learning rate that both halve every 1 M samples (the std down to 0.1): the
+# wide std explores into the reference's gait, the narrow one lets it track the velocity, and the
+# rate shrinks with it so that each update moves the policy by about as much relative to its std.
 # ppo=paper is the paper's algorithm unchanged.
 name: stable
 n_steps: 256
@@ -13,11 +16,11 @@ clip_range: 0.2
 ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
-desired_kl: null
-learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
+desired_kl: null    # the rate adapts to this KL per update (rsl_rl's rule); null: off
+learning_rate_half_life: 1000000  # samples: the rate halves every this many (null: constant, as in the paper)
 target_kl: 0.03
-std_half_life: null  # samples: the action std's ceiling halves every this many (off: it destabilized, docs/results.md)
-std_floor: null      # the action std never falls below this
+std_half_life: 1000000  # samples: the action std's ceiling halves every this many (null: no ceiling)
+std_floor: 0.1       # the action std never falls below this
 normalize_observations: true
 policy_kwargs:
   net_arch:

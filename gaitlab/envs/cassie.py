@@ -10,8 +10,8 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from gaitlab import reference, reward
-from gaitlab.config import Config, compose
+from gaitlab import conditioning, reference, reward
+from gaitlab.config import Config, StyleConfig, compose
 from gaitlab.errors import GaitlabError, first_line
 from gaitlab.envs.robot import CassieLayout, build_model, instability_count
 
@@ -22,12 +22,20 @@ ACTION_SIZE = 10
 PELVIS_HEIGHT, TRACKING, UNSTABLE = "pelvis_height", "tracking", "unstable"
 
 
+def observation_size(cfg: Config) -> int:
+    """The paper's 43 observations, plus the style's for a style-conditioned policy (`style.observed`)."""
+    return OBS_SIZE + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
+
+
 class CassieSineEnv(gym.Env):
     """The paper's environment (Sec. III): 43 observations, 10 PD targets per 0.03 s, reward eq. 1-10.
 
     One `step` is one `mj_step(nstep=substeps)`: the PD law runs inside MuJoCo at every physics step.
     Episodes are truncated after `task.episode_steps` control steps and terminated when the pelvis
     leaves [0.6, 1.2] m, strays from the commanded path (eq. 9) or the physics diverges.
+
+    Where the config's style or command holds ranges, each episode draws its own (gaitlab.conditioning);
+    `style` and `command` are the episode's, and `switch` changes them mid-episode.
 
     Args:
         config: the composed config; None composes the defaults.
@@ -53,14 +61,15 @@ class CassieSineEnv(gym.Env):
         self.render_mode = render_mode
         self.substeps = cfg.sim.substeps
         self.control_period = cfg.sim.control_period
-        self.command = np.array([cfg.command.vx, cfg.command.vy])
+        self.style: StyleConfig = conditioning.draw_style(cfg.style, self.np_random)
+        self.command = conditioning.draw_command(cfg.command, self.np_random)
         self._command_speed = float(np.linalg.norm(self.command))
         self._nominal_targets = np.tile(np.asarray(cfg.robot.nominal_targets, dtype=float), 2)
         limit = cfg.robot.action_limit
         self.action_space = gym.spaces.Box(-limit, limit, (ACTION_SIZE,), np.float32)
         # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
         bound = np.finfo(np.float32).max
-        self.observation_space = gym.spaces.Box(-bound, bound, (OBS_SIZE,), np.float32)
+        self.observation_space = gym.spaces.Box(-bound, bound, (observation_size(cfg),), np.float32)
         self._target = np.zeros(3)
         self._renderer: mujoco.Renderer | None = None
         self._begin_episode(0.0)
@@ -117,18 +126,36 @@ class CassieSineEnv(gym.Env):
 
     @property
     def phase(self) -> float:
-        """2 pi t / T + phi0 (rad)."""
-        return float(reference.phase(self.time, self.config.style.period, self._phase_offset))
+        """2 pi t / T + phi0 (rad); after a `switch` of period, continued from the phase at the switch."""
+        since, phase_then = self._phase_anchor
+        return float(reference.phase(self.time - since, self.style.period, phase_then))
+
+    def observation(self) -> np.ndarray:
+        """The observation of the state now, e.g. after a `switch`."""
+        obs = np.empty(self.observation_space.shape, dtype=np.float32)
+        self._observe(obs)
+        return obs
+
+    def switch(self, style: StyleConfig | None = None, command: np.ndarray | None = None) -> None:
+        """From now on, follow another style and/or command. The reference's phase and the commanded
+        path go on from where they are, so neither jumps."""
+        self._phase_anchor = (self.time, self.phase)
+        self._path_anchor = (self.time, self._path())
+        if style is not None:
+            self.style = style
+        if command is not None:
+            self.command = np.asarray(command, dtype=float)
+            self._command_speed = float(np.linalg.norm(self.command))
 
     # --- gymnasium API ------------------------------------------------------------------------
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        obs = np.empty(self.observation_space.shape, dtype=np.float32)
         info = self.reset_into(obs, seed=seed)
         return obs, info
 
     def step(self, action):
-        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        obs = np.empty(self.observation_space.shape, dtype=np.float32)
         reward_value, terminated, truncated, info = self.step_into(action, obs)
         return obs, reward_value, terminated, truncated, info
 
@@ -140,7 +167,9 @@ class CassieSineEnv(gym.Env):
         self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets
         mujoco.mj_forward(self.model, self.data)
         # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
-        self._begin_episode(math.pi * int(self.np_random.integers(2)))
+        phase_offset = math.pi * int(self.np_random.integers(2))
+        self._draw_task()
+        self._begin_episode(phase_offset)
         self._observe(obs)
         return {"phase": self.phase}
 
@@ -154,9 +183,6 @@ class CassieSineEnv(gym.Env):
 
         cause = self._termination_cause()
         terms = self._reward_terms(terminated=bool(cause))
-        self._observe(obs)
-        if cause == UNSTABLE:
-            np.nan_to_num(obs, copy=False, posinf=0.0, neginf=0.0)
         terminated = bool(cause)
         truncated = not terminated and self._steps >= self.config.task.episode_steps
         self._accumulate(terms)
@@ -165,10 +191,17 @@ class CassieSineEnv(gym.Env):
             "h_ref": terms.pop("h_ref"),
             "h_foot": terms.pop("h_foot"),
             "command": self.command.copy(),
+            "style": self.style,
             "target_pos": self._target.copy(),
             **terms,
             "termination": cause,
         }
+        resample = self.config.task.resample_every
+        if resample and self._steps % resample == 0 and not (terminated or truncated):
+            self._draw_task(switching=True)
+        self._observe(obs)
+        if cause == UNSTABLE:
+            np.nan_to_num(obs, copy=False, posinf=0.0, neginf=0.0)
         if terminated or truncated:
             info["episode"] = self._episode_summary(terminated, truncated, cause)
         return info["reward"], terminated, truncated, info
@@ -194,17 +227,34 @@ class CassieSineEnv(gym.Env):
 
     # --- internals ----------------------------------------------------------------------------
 
+    def _draw_task(self, switching: bool = False) -> None:
+        """The episode's style and command, drawn where the config holds ranges (no draws otherwise)."""
+        cfg = self.config
+        style = conditioning.draw_style(cfg.style, self.np_random)
+        command = conditioning.draw_command(cfg.command, self.np_random)
+        if switching:
+            self.switch(style, command)
+        else:
+            self.style, self.command = style, command
+            self._command_speed = float(np.linalg.norm(command))
+
     def _begin_episode(self, phase_offset: float) -> None:
-        self._phase_offset = phase_offset
+        self._phase_anchor = (0.0, phase_offset)
+        self._path_anchor = (0.0, np.zeros(2))
         self._steps = 0
         self._instabilities = instability_count(self.data)
         self._sums = dict.fromkeys(("r_imitation_nominal", "r_imitation", "r_performance", "reward"), 0.0)
         self._update_target()
 
+    def _path(self) -> np.ndarray:
+        """[x, y] of the commanded path now: the command integrated from the start (m)."""
+        since, position = self._path_anchor
+        return position + self.command * (self.time - since)
+
     def _update_target(self) -> None:
-        """[x_t, y_t, z_t] of eq. 9: the command integrated from the start, at nominal pelvis height."""
+        """[x_t, y_t, z_t] of eq. 9: the commanded path, at nominal pelvis height."""
         task = self.config.task
-        self._target[:2] = self.command * self.time
+        self._target[:2] = self._path()
         self._target[2] = task.nominal_pelvis_height
         if task.truncate_target:
             # The authors build the target in an integer array, truncating it to whole metres.
@@ -224,7 +274,7 @@ class CassieSineEnv(gym.Env):
 
     def _reward_terms(self, terminated: bool) -> dict[str, Any]:
         cfg = self.config
-        h_ref = reference.foot_height_targets(self.phase, cfg.style)
+        h_ref = reference.foot_height_targets(self.phase, self.style)
         h_foot = self.foot_heights()
         nominal = float(reward.nominal_imitation(h_ref, h_foot))
         imitation = float(reward.imitation(nominal, cfg.ablation))
@@ -258,6 +308,8 @@ class CassieSineEnv(gym.Env):
         obs[39] = math.sin(phase)
         obs[40] = math.cos(phase)
         obs[41:43] = self.command
+        if self.config.style.observed:
+            obs[OBS_SIZE:] = conditioning.style_observation(self.style)
 
     def _accumulate(self, terms: dict[str, Any]) -> None:
         for key in self._sums:

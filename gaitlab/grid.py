@@ -1,0 +1,109 @@
+"""A conditioned policy evaluated over a grid of styles and commands: RUN/eval/grid.csv.
+
+Each grid point is the run's config with fixed values (`style.clearance=...` etc.), loaded as
+`gaitlab eval RUN KEY=VALUE ...` loads it, and evaluated in a few deterministic episodes.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+import pandas as pd
+
+from gaitlab import config as config_module
+from gaitlab import metrics
+from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
+from gaitlab.progress import Progress
+from gaitlab.runs import EVAL_GRID, open_run, write_atomic
+
+# The grid's values where the run trained on a range: the paper's styles (Fig. 7-10) and the midpoints
+# between them, and its three commands (Fig. 4-6). Values outside the run's range are left out.
+GRID_STYLE_VALUES = {
+    "clearance": (0.12, 0.16, 0.20),
+    "double_support_ratio": (0.2, 0.25, 0.3),
+    "period": (0.72, 0.78, 0.84),
+}
+GRID_COMMANDS = ((0.6, 0.0), (0.0, 0.3), (-0.4, -0.2))  # m/s
+
+GRID_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy", "episodes", "survival_min", "walks",
+                *metrics.METRIC_KEYS)
+
+
+def grid_points(cfg: Config) -> list[dict[str, float]]:
+    """The grid's points for a run's config: ``{"style.clearance": 0.12, ..., "command.vy": 0.0}`` each.
+
+    A fixed key keeps its value; a ranged style key takes the GRID_STYLE_VALUES inside its range (its
+    midpoint if none is), a ranged command the GRID_COMMANDS inside it (the range's centre if none is).
+    """
+    axes = []
+    for key in STYLE_KEYS:
+        axes.append([{f"style.{key}": value} for value in _values(getattr(cfg.style, key), GRID_STYLE_VALUES[key])])
+    command = [getattr(cfg.command, key) for key in COMMAND_KEYS]
+    if any(is_range(value) for value in command):
+        inside = [c for c in GRID_COMMANDS if all(_inside(v, value) for v, value in zip(c, command))]
+        commands = inside or [tuple(sum(bounds(value)) / 2 for value in command)]
+    else:
+        commands = [tuple(command)]
+    axes.append([{f"command.{key}": v for key, v in zip(COMMAND_KEYS, c)} for c in commands])
+    return [{k: v for part in combination for k, v in part.items()} for combination in itertools.product(*axes)]
+
+
+def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None) -> pd.DataFrame:
+    """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point).
+
+    Args:
+        run: the run folder (usually a conditioned one: `style=range`, `command=range`).
+        episodes: deterministic episodes per point (reset seeds 0, 1, ...).
+        out: the folder to write; RUN/eval by default.
+    """
+    # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
+    from gaitlab import policies
+    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.robot import build_model
+    from gaitlab.evaluate import rollouts
+
+    paths = open_run(run)
+    trained = config_module.load(paths.config)
+    policy, _ = policies.load(paths.root, trained.train.device)
+    points = grid_points(trained)
+    model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
+    progress = Progress(len(points), unit="grid points")
+    rows = []
+    try:
+        for number, point in enumerate(points, 1):
+            cfg = config_module.load(paths.config, [f"{key}={value}" for key, value in point.items()])
+            env = CassieSineEnv(cfg, model=model)
+            result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))
+            env.close()
+            rows.append(_row(cfg, result))
+            progress.update(number)
+    finally:
+        progress.close()
+    grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
+    write_atomic(Path(out or paths.eval) / EVAL_GRID, grid.to_csv(index=False))
+    return grid
+
+
+def _row(cfg: Config, result: dict) -> dict:
+    episodes = result["episodes"]
+    return {
+        **metrics.style_columns(cfg.style),
+        "command_vx": cfg.command.vx,
+        "command_vy": cfg.command.vy,
+        "episodes": len(episodes),
+        "survival_min": min(e["survival_steps"] for e in episodes),
+        "walks": metrics.walks(result, cfg.task.episode_steps),
+        **result["mean"],
+    }
+
+
+def _values(value, grid: tuple[float, ...]) -> list[float]:
+    if not is_range(value):
+        return [float(value)]
+    return [v for v in grid if _inside(v, value)] or [sum(bounds(value)) / 2]
+
+
+def _inside(value: float, allowed) -> bool:
+    low, high = bounds(allowed)
+    return low <= value <= high or math.isclose(value, low) or math.isclose(value, high)

@@ -1,0 +1,241 @@
+"""One policy, any style: ranges in the config, draws per episode, conditioning, evaluation anywhere."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from gaitlab import conditioning, config, reference, reward
+from gaitlab.cli import app
+from gaitlab.config import compose
+from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
+from gaitlab.errors import ConfigError, GaitlabError
+from gaitlab.evaluate import episode_records
+from gaitlab.grid import grid_points
+from tests.helpers import TINY
+
+RANGED = ["sim=paper", "style=range", "command=range"]
+DT = 0.03
+
+
+@pytest.fixture
+def ranged_env(model):
+    environment = CassieSineEnv(compose(RANGED), model=model)
+    yield environment
+    environment.close()
+
+
+def test_the_default_ranges_hold_the_papers_styles_and_commands():
+    cfg = compose(RANGED)
+    for option in ("paper", "clearance_0.20", "double_support_0.3", "period_0.72"):
+        style = compose([f"style={option}"]).style
+        for key in config.STYLE_KEYS:
+            low, high = config.bounds(getattr(cfg.style, key))
+            assert low < getattr(style, key) < high, (option, key)
+    for option in ("forward", "lateral", "diagonal_back"):
+        command = compose([f"command={option}"]).command
+        for key in config.COMMAND_KEYS:
+            low, high = config.bounds(getattr(cfg.command, key))
+            assert low < getattr(command, key) < high, (option, key)
+
+
+@pytest.mark.parametrize("override, fragment", [
+    ("style.clearance=[0.2,0.1]", "style.clearance=[0.2, 0.1]: an empty range"),
+    ("style.clearance=[0.1]", "a range is [low, high], two numbers"),
+    ("style.double_support_ratio=[0.5,1.0]", "style.double_support_ratio=[0.5, 1.0]: must be in [0, 1)"),
+    ("style.period=[0.03,0.8]", "at least two control steps"),
+    ("style.clearance=[-0.1,0.2]", "must be > 0"),
+    ("command.vx=[0,fast]", "command.vx=[0, 'fast']: a range is [low, high], two numbers"),
+    ("task.resample_every=0", "task.resample_every=0: must be a positive number"),
+])
+def test_an_empty_or_impossible_range_is_one_line_naming_the_key(override, fragment):
+    with pytest.raises(ConfigError) as error:
+        compose(["style=range", override])
+    assert fragment in str(error.value) and "\n" not in str(error.value)
+
+
+def test_each_episode_draws_its_style_and_command_within_the_ranges_and_observes_them(ranged_env):
+    cfg = ranged_env.config
+    drawn = set()
+    for seed in range(8):
+        obs, _ = ranged_env.reset(seed=seed)
+        style, command = ranged_env.style, ranged_env.command
+        for key in config.STYLE_KEYS:
+            low, high = config.bounds(getattr(cfg.style, key))
+            assert low <= getattr(style, key) <= high
+        assert cfg.command.vx[0] <= command[0] <= cfg.command.vx[1]
+        assert obs.shape == (OBS_SIZE + 3,)
+        np.testing.assert_allclose(obs[41:43], command, rtol=1e-6)
+        asked = np.array([style.clearance, style.double_support_ratio, style.period])
+        np.testing.assert_allclose(obs[43:46], (asked - conditioning.STYLE_CENTRE) / conditioning.STYLE_HALF_SPAN,
+                                   rtol=1e-5)
+        drawn.add((round(style.clearance, 6), round(command[0], 6)))
+    assert len(drawn) == 8  # another style and command every episode
+    # The same reset seed draws the same task.
+    ranged_env.reset(seed=3)
+    first = (ranged_env.style, ranged_env.command.copy())
+    ranged_env.reset(seed=3)
+    assert ranged_env.style == first[0] and np.array_equal(ranged_env.command, first[1])
+
+
+def test_the_reward_follows_the_episodes_own_style_and_command(ranged_env):
+    _, info = ranged_env.reset(seed=5)
+    style, command, offset = ranged_env.style, ranged_env.command, info["phase"]
+    for step in range(1, 6):
+        _, _, _, _, info = ranged_env.step(np.zeros(10))
+        phase = 2 * math.pi * step * DT / style.period + offset
+        h, dh = style.clearance / (1 - style.double_support_ratio), style.double_support_ratio * style.clearance / (
+            1 - style.double_support_ratio)
+        expected = [max(0.0, h * math.sin(phase) - dh), max(0.0, h * math.sin(phase + math.pi) - dh)]
+        np.testing.assert_allclose(info["h_ref"], expected, atol=1e-12)
+        velocity = ranged_env.pelvis_velocity()[:3]
+        p_v = reward.velocity_penalty(velocity, command)
+        p_o = reward.orientation_penalty(ranged_env.pelvis_quaternion())
+        assert info["r_performance"] == pytest.approx(reward.performance(p_v, p_o), rel=1e-12)
+        np.testing.assert_allclose(info["target_pos"][:2], command * step * DT, atol=1e-12)
+
+
+def test_fixed_styles_keep_the_papers_43_observations_and_draw_nothing(env):
+    assert env.observation_space.shape == (OBS_SIZE,)
+    state = env.np_random.bit_generator.state
+    env.step(np.zeros(10))
+    assert env.np_random.bit_generator.state == state
+
+
+def test_a_switch_keeps_the_phase_and_the_commanded_path_continuous(ranged_env):
+    ranged_env.reset(seed=0)
+    for _ in range(5):
+        _, _, _, _, info = ranged_env.step(np.zeros(10))
+    phase, target = ranged_env.phase, info["target_pos"][:2]
+    new_style = dataclasses.replace(ranged_env.style, period=0.72)
+    ranged_env.switch(new_style, np.array([0.0, 0.3]))
+    assert ranged_env.phase == pytest.approx(phase, abs=1e-12)
+    _, _, _, _, info = ranged_env.step(np.zeros(10))
+    assert ranged_env.phase - phase == pytest.approx(2 * math.pi * DT / 0.72, rel=1e-12)
+    np.testing.assert_allclose(info["target_pos"][:2], target + np.array([0.0, 0.3]) * DT, atol=1e-12)
+    assert info["style"] == new_style
+    np.testing.assert_allclose(ranged_env.observation()[41:43], [0.0, 0.3])
+
+
+def test_resample_every_draws_a_new_task_mid_episode_without_a_jump_in_phase(model):
+    env = CassieSineEnv(compose([*RANGED, "task.resample_every=4"]), model=model)
+    _, info = env.reset(seed=1)
+    styles, phases = [], [info["phase"]]
+    for _ in range(12):
+        _, _, terminated, _, info = env.step(np.zeros(10))
+        assert not terminated
+        styles.append(info["style"])
+        phases.append(info["phase"])
+    # Steps 1-4 share the episode's first draw, 5-8 the next, 9-12 the third.
+    assert styles[0] == styles[3] != styles[4] == styles[7] != styles[8] == styles[11]
+    for step in range(12):
+        assert phases[step + 1] - phases[step] == pytest.approx(2 * math.pi * DT / styles[step].period, rel=1e-9)
+
+
+def test_a_conditioned_runs_config_loads_at_one_point_and_refuses_one_outside_its_range(tmp_path, model):
+    path = tmp_path / "config.yaml"
+    config.save(compose(RANGED), path)
+    point = ["style.clearance=0.15", "style.double_support_ratio=0.25", "style.period=0.78",
+             "command.vx=0.3", "command.vy=0.1"]
+    cfg = config.load(path, point)
+    assert (cfg.style.clearance, cfg.style.double_support_ratio, cfg.style.period) == (0.15, 0.25, 0.78)
+    assert (cfg.command.vx, cfg.command.vy) == (0.3, 0.1) and cfg.style.observed
+    env = CassieSineEnv(cfg, model=model)
+    obs, _ = env.reset(seed=0)
+    assert env.style.clearance == 0.15 and obs.shape == (46,)
+    np.testing.assert_allclose(obs[41:43], [0.3, 0.1], rtol=1e-6)
+    with pytest.raises(ConfigError, match=r"style.clearance=0.3: outside the range the run was trained on, "
+                                          r"\[0.08, 0.22\]"):
+        config.load(path, ["style.clearance=0.3"])
+    with pytest.raises(ConfigError, match="command.vy=\\[-0.5, 0.0\\]: outside the range"):
+        config.load(path, ["command.vy=[-0.5,0.0]"])
+    # A fixed-style run has no range to stay in: another style is an experiment, as before.
+    config.save(compose(["style=paper"]), path)
+    assert config.load(path, ["style.clearance=0.3"]).style.clearance == 0.3
+
+
+def test_the_grid_holds_the_papers_styles_and_commands_inside_the_range():
+    points = grid_points(compose(RANGED))
+    assert len(points) == 27 * 3
+    assert {"style.clearance": 0.12, "style.double_support_ratio": 0.2, "style.period": 0.84,
+            "command.vx": 0.6, "command.vy": 0.0} in points
+    narrow = compose([*RANGED, "style.clearance=[0.1,0.14]", "command=forward"])
+    assert {p["style.clearance"] for p in grid_points(narrow)} == {0.12}
+    assert {(p["command.vx"], p["command.vy"]) for p in grid_points(narrow)} == {(0.6, 0.0)}
+
+
+def test_a_schedule_switches_style_during_an_evaluation_episode(model):
+    import torch
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    cfg = compose([*RANGED, "style.clearance=0.1", "style.double_support_ratio=0.2", "style.period=0.84",
+                   "command.vx=0.6", "command.vy=0.0", "task.episode_steps=20"])
+    env = CassieSineEnv(cfg, model=model)
+    policy = ActorCriticPolicy(env.observation_space, env.action_space, lambda _: 0.0)
+    later = dataclasses.replace(cfg, style=dataclasses.replace(cfg.style, clearance=0.2, period=0.72))
+    with torch.no_grad():
+        rows = list(episode_records(env, policy, seed=0, switches=[(0.3, later)]))
+    frame = pd.DataFrame(rows)
+    assert set(frame.loc[frame.t <= 0.3 + 1e-9, "style_clearance"]) == {0.1}
+    assert set(frame.loc[frame.t > 0.3 + 1e-9, "style_clearance"]) == {0.2}
+    assert np.all(np.diff(frame.phase) > 0) and np.diff(frame.phase).max() < 2 * math.pi * DT / 0.72 + 1e-9
+    fixed = CassieSineEnv(compose(["sim=paper"]), model=model)
+    with pytest.raises(ConfigError, match="the policy observes 46 values, the env of this config gives 43"):
+        next(episode_records(fixed, policy, seed=0))
+
+
+def test_a_fixed_style_policy_is_not_evaluated_as_a_conditioned_one(tiny_run):
+    result = CliRunner().invoke(app, ["eval", str(tiny_run), "style=range"])
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+    assert "the policy observes 43 values, the env of this config gives 46" in result.stderr
+
+
+@pytest.mark.parametrize("text, parsed", [
+    ("6:style.clearance=0.2,style.period=0.72", (6.0, ["style.clearance=0.2", "style.period=0.72"])),
+    ("0.5:command.vx=0.3", (0.5, ["command.vx=0.3"])),
+])
+def test_render_schedule_entries_parse(text, parsed):
+    assert conditioning.parse_switch(text) == parsed
+
+
+@pytest.mark.parametrize("text", ["style.clearance=0.2", "six:style.clearance=0.2", "6:", "6:train.seed=1"])
+def test_bad_render_schedule_entries_are_refused(text):
+    with pytest.raises(GaitlabError, match="--at"):
+        conditioning.parse_switch(text)
+
+
+def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
+    runner = CliRunner()
+    root = tmp_path / "runs"
+    trained = runner.invoke(app, ["train", *TINY, "style=range", "command=range", "train.total_timesteps=2048",
+                                  "task.episode_steps=30",
+                                  f"run.root={root}", "run.name=any"])
+    assert trained.exit_code == 0, trained.output
+    run = root / "any"
+    point = ["style.clearance=0.15", "style.double_support_ratio=0.25", "style.period=0.78",
+             "command.vx=0.3", "command.vy=0.1"]
+    result = runner.invoke(app, ["eval", str(run), "--episodes", "1", *point])
+    assert result.exit_code == 0, result.output
+    assert "(target 0.15)" in result.stderr and "(target 0.78)" in result.stderr
+    refused = runner.invoke(app, ["eval", str(run), "style.clearance=0.5"])
+    assert refused.exit_code == 2 and refused.stderr.count("\n") == 1
+    assert "style.clearance=0.5: outside the range the run was trained on" in refused.stderr
+    # A style option inside the range is one point too: the policy still observes its style.
+    at_paper = runner.invoke(app, ["eval", str(run), "--episodes", "1", "style=clearance_0.20"])
+    assert at_paper.exit_code == 0 and "(target 0.2)" in at_paper.stderr, at_paper.output
+
+    gridded = runner.invoke(app, ["eval", str(run), "--grid", "--episodes", "1"])
+    assert gridded.exit_code == 0, gridded.output
+    grid = pd.read_csv(run / "eval" / "grid.csv")
+    assert len(grid) == 81 and (grid.episodes == 1).all()
+    paper = grid[(grid.style_clearance == 0.12) & (grid.style_period == 0.84) & (grid.style_double_support_ratio == 0.2)
+                 & (grid.command_vx == 0.6)]
+    assert len(paper) == 1 and paper.clearance_target.iloc[0] == 0.12 and paper.stride_period_target.iloc[0] == 0.84
+
+    plotted = runner.invoke(app, ["plot", str(run)])
+    assert plotted.exit_code == 0, plotted.output
+    assert (run / "plots" / "style_map.png").is_file()
+    assert not (run / "plots" / "reference_curves.png").exists()  # a range has no one reference
