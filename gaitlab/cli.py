@@ -198,10 +198,10 @@ def render(
     task.episode_steps=N shortens it. Prints the files written.
     """
     with _reported_errors():
-        from gaitlab.conditioning import parse_switch
+        from gaitlab.render import parse_at
         from gaitlab.render import render as render_episode
 
-        files = render_episode(run, seed, overrides or [], out, [parse_switch(entry) for entry in at or []])
+        files = render_episode(run, seed, overrides or [], out, [parse_at(entry) for entry in at or []])
     for file in files:
         print(file)
 

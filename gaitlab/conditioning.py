@@ -9,12 +9,10 @@ observations; the command is observed already.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, CommandConfig, StyleConfig, bounds, is_range
-from gaitlab.errors import GaitlabError
 
 STYLE_OBSERVATION_SIZE = len(STYLE_KEYS)
 # The observed style is (value - centre) / half-span with these fixed constants, so that the default
@@ -47,18 +45,10 @@ def style_observation(style: StyleConfig) -> np.ndarray:
     return (np.array([getattr(style, key) for key in STYLE_KEYS], dtype=float) - STYLE_CENTRE) / STYLE_HALF_SPAN
 
 
-def parse_switch(text: str) -> tuple[float, list[str]]:
-    """``"6:style.clearance=0.2,style.period=0.72"`` -> ``(6.0, ["style.clearance=0.2", "style.period=0.72"])``:
-    from 6 s into the episode on, that style and command (gaitlab render --at)."""
-    seconds, _, overrides = text.partition(":")
-    try:
-        time = float(seconds)
-    except ValueError:
-        time = math.nan
-    keys = [o for o in overrides.split(",") if o]
-    if not (math.isfinite(time) and time >= 0) or not keys:
-        raise GaitlabError(f"--at {text!r}: write SECONDS:KEY=VALUE[,KEY=VALUE...], e.g. 6:style.clearance=0.2")
-    bad = [o for o in keys if not o.split("=", 1)[0].startswith(("style.", "command."))]
-    if bad:
-        raise GaitlabError(f"--at {text!r}: only style.* and command.* keys can change during an episode")
-    return time, keys
+
+def with_values(style: StyleConfig, command: np.ndarray, values: dict[str, float]) -> tuple[StyleConfig, np.ndarray]:
+    """The style and command with the named values replaced, e.g. ``{"style.period": 0.72}``; the rest kept."""
+    style = dataclasses.replace(style, **{key.split(".", 1)[1]: value for key, value in values.items()
+                                          if key.startswith("style.")})
+    command = np.array([values.get(f"command.{key}", value) for key, value in zip(COMMAND_KEYS, command)], dtype=float)
+    return style, command

@@ -75,10 +75,10 @@ def bounds(value: Any) -> tuple[float, float]:
     return (float(value[0]), float(value[1])) if is_range(value) else (float(value), float(value))
 
 
-def sampled_keys(cfg: "Config") -> list[str]:
-    """The style and command keys that hold ranges, e.g. ``["style.clearance", "command.vx"]``."""
-    return [f"{section}.{key}" for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS))
-            for key in keys if is_range(getattr(getattr(cfg, section), key))]
+def ranged(section: "StyleConfig | CommandConfig") -> bool:
+    """Whether a style or command holds any range (is drawn per episode), not only numbers."""
+    keys = STYLE_KEYS if isinstance(section, StyleConfig) else COMMAND_KEYS
+    return any(is_range(getattr(section, key)) for key in keys)
 
 
 @dataclass
@@ -244,7 +244,8 @@ def override_key(override: str) -> str:
 
 
 def from_container(
-    data: dict[str, Any], overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False
+    data: dict[str, Any], overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False,
+    within_ranges: bool = False,
 ) -> Config:
     """Builds a validated Config from plain data (e.g. a run's config.yaml) plus overrides.
 
@@ -253,6 +254,8 @@ def from_container(
         overrides: ``key=value`` overrides; with `allow_groups` also ``group=option``, which
             replaces that group's section with the option's file (e.g. ``command=lateral``).
         allow_groups: whether ``group=option`` overrides are allowed (a resumed run keeps its groups).
+        within_ranges: whether a style or command value must stay inside a range that `data` holds
+            there: when `data` is a conditioned run's config that a policy is evaluated at.
     """
     for override in overrides:
         _check_override(override, allow_groups=allow_groups)
@@ -264,9 +267,22 @@ def from_container(
         cfg = OmegaConf.to_object(merged)
     except OmegaConfBaseException as error:
         raise ConfigError(_omegaconf_message(error)) from None
+    _as_floats(cfg)
     validate(cfg)
-    _check_within_ranges(data, cfg)
+    if within_ranges:
+        _check_within_ranges(data, cfg)
     return cfg
+
+
+def _as_floats(cfg: Config) -> None:
+    """Style and command numbers as floats (the schema types them Any): `1` and `1.0` are one value."""
+    for section, keys in ((cfg.style, STYLE_KEYS), (cfg.command, COMMAND_KEYS)):
+        for key in keys:
+            value = getattr(section, key)
+            if is_range(value) and all(_is_number(v) for v in value):
+                setattr(section, key, [float(v) for v in value])
+            elif _is_number(value):
+                setattr(section, key, float(value))
 
 
 def _check_within_ranges(data: dict[str, Any], cfg: Config) -> None:
@@ -331,8 +347,14 @@ def save(cfg: Config, path: Path) -> None:
     write_atomic(path, OmegaConf.to_yaml(OmegaConf.create(to_container(cfg))))
 
 
-def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False) -> Config:
-    """Reads a resolved config.yaml written by `save`, plus overrides (see `from_container`)."""
+def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False,
+         within_ranges: bool = True) -> Config:
+    """Reads a resolved config.yaml written by `save`, plus overrides (see `from_container`).
+
+    By default a value that replaces one of the file's ranges must lie inside it (a conditioned
+    run evaluated at one point); training that starts a new experiment from a run (a branch) and
+    resume, which judges changes itself, pass ``within_ranges=False``.
+    """
     import yaml
 
     try:
@@ -341,7 +363,7 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
         raise ConfigError(f"{path}: not a readable gaitlab config ({first_line(error)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")
-    return from_container(data, overrides, allow_groups)
+    return from_container(data, overrides, allow_groups, within_ranges)
 
 
 def validate(cfg: Config) -> None:

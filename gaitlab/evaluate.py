@@ -120,21 +120,20 @@ def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: CassieS
 
 
 def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int,
-                    switches: Sequence[tuple[float, Config]] = ()) -> Iterator[dict[str, Any]]:
+                    switches: Sequence[tuple[float, dict[str, float]]] = ()) -> Iterator[dict[str, Any]]:
     """Steps one deterministic episode and yields a steps row (without "episode") after each control step.
 
     The env is at that step when the row is yielded, so a caller can render it. At each (seconds,
-    config) of `switches`, in time order, the env switches to that config's style and command.
+    values) of `switches`, in time order, the named style and command values (e.g.
+    ``{"style.period": 0.72}``) replace the env's, the others staying as they are.
     """
     policies.check_fits(policy, env.observation_space)
     obs, _ = env.reset(seed=seed)
     pending = sorted(switches, key=lambda switch: switch[0])
     done = False
     while not done:
-        if pending and env.time >= pending[0][0] - 1e-9:
-            cfg = pending.pop(0)[1]
-            env.switch(conditioning.draw_style(cfg.style, env.np_random),
-                       conditioning.draw_command(cfg.command, env.np_random))
+        while pending and env.time >= pending[0][0] - 1e-9:
+            env.switch(*conditioning.with_values(env.style, env.command, pending.pop(0)[1]))
             obs = env.observation()
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, terminated, truncated, info = env.step(action)

@@ -7,15 +7,16 @@ Each grid point is the run's config with fixed values (`style.clearance=...` etc
 from __future__ import annotations
 
 import itertools
-import math
+import json
 from pathlib import Path
+
 import pandas as pd
 
 from gaitlab import config as config_module
 from gaitlab import metrics
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_GRID, open_run, write_atomic
+from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, open_run, write_atomic
 
 # The grid's values where the run trained on a range: the paper's styles (Fig. 7-10) and the midpoints
 # between them, and its three commands (Fig. 4-6). Values outside the run's range are left out.
@@ -50,7 +51,8 @@ def grid_points(cfg: Config) -> list[dict[str, float]]:
 
 
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None) -> pd.DataFrame:
-    """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point).
+    """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
+    and grid.json (which model it evaluated: path, samples, sha256; the code's version).
 
     Args:
         run: the run folder (usually a conditioned one: `style=range`, `command=range`).
@@ -61,11 +63,11 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     from gaitlab import policies
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.envs.robot import build_model
-    from gaitlab.evaluate import rollouts
+    from gaitlab.evaluate import provenance, rollouts
 
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    policy, _ = policies.load(paths.root, trained.train.device)
+    policy, source = policies.load(paths.root, trained.train.device)
     points = grid_points(trained)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="grid points")
@@ -81,7 +83,10 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     finally:
         progress.close()
     grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
-    write_atomic(Path(out or paths.eval) / EVAL_GRID, grid.to_csv(index=False))
+    folder = Path(out or paths.eval)
+    write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
+    record = {**provenance(source, []), "episodes": episodes}
+    write_atomic(folder / EVAL_GRID_SOURCE, json.dumps(record, indent=2) + "\n")
     return grid
 
 
@@ -106,4 +111,4 @@ def _values(value, grid: tuple[float, ...]) -> list[float]:
 
 def _inside(value: float, allowed) -> bool:
     low, high = bounds(allowed)
-    return low <= value <= high or math.isclose(value, low) or math.isclose(value, high)
+    return low <= value <= high

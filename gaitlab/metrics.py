@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from gaitlab import reference
-from gaitlab.config import STYLE_KEYS, StyleConfig, is_range
+from gaitlab.config import STYLE_KEYS, StyleConfig, ranged
 from gaitlab.envs.constants import SIDES
 from gaitlab.progress import RECENT_EPISODES
 
@@ -170,7 +170,7 @@ def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
 def style_targets(style: StyleConfig) -> dict[str, float]:
     """What the style asks for: peak clearance h - dh (m), double-support share, period T (s); NaN
     for a style of ranges, which asks for no one value."""
-    if any(is_range(getattr(style, key)) for key in STYLE_KEYS):
+    if ranged(style):
         return dict.fromkeys(("clearance_target", "double_support_fraction_target", "stride_period_target"), math.nan)
     return {
         "clearance_target": style.clearance,
@@ -189,14 +189,17 @@ def style_columns(style: StyleConfig) -> dict[str, float]:
 
 
 def episode_style(episode: pd.DataFrame) -> StyleConfig:
-    """The style one episode's steps were asked for: its first row's STYLE_COLUMNS."""
-    first = episode.iloc[0]
-    return StyleConfig(name="", **{key: float(first[f"style_{key}"]) for key in STYLE_KEYS})
+    """The style one episode's steps were asked for (its STYLE_COLUMNS); an episode that switched
+    style asked for several, so its style is the range of each value it held."""
+    values = {key: episode[f"style_{key}"].to_numpy(dtype=float) for key in STYLE_KEYS}
+    return StyleConfig(name="", **{key: float(v[0]) if np.all(v == v[0]) else [float(v.min()), float(v.max())]
+                                   for key, v in values.items()})
 
 
 def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
     """All metrics (METRIC_KEYS) of one episode's rows of a steps DataFrame, for the style it was
-    asked for (its STYLE_COLUMNS)."""
+    asked for (its STYLE_COLUMNS). An episode that switched style has no one target, and no whole
+    periods to average over: those are NaN."""
     style = episode_style(episode)
     time = episode["t"].to_numpy()
     contact = feet(episode, "contact").astype(bool)
@@ -205,9 +208,9 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
         "survival_steps": len(episode),
         "velocity_error": velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
                                          episode[["command_vx", "command_vy"]].to_numpy(), time),
-        "period_velocity_error": period_velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
-                                                       episode[["command_vx", "command_vy"]].to_numpy(), time,
-                                                       style.period),
+        "period_velocity_error": math.nan if ranged(style) else period_velocity_error(
+            episode[["pelvis_vx", "pelvis_vy"]].to_numpy(), episode[["command_vx", "command_vy"]].to_numpy(), time,
+            style.period),
         "clearance": clearance(height, contact),
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, height, time),

@@ -750,7 +750,7 @@ def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:
     styles: dict[str, StyleConfig] = {}
     for group in groups:
         style = group.config.style
-        if any(key.startswith("style.") for key in config_module.sampled_keys(group.config)):
+        if config_module.ranged(style):
             continue  # a conditioned run's style is a range: no one reference to draw
         if style not in styles.values():
             styles[group.label if style.name in styles else style.name] = style

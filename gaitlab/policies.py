@@ -79,11 +79,12 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
 def check_fits(policy: ActorCriticPolicy, observation_space) -> None:
     """One line if the policy observes another number of values than the env gives (e.g. a
     style-conditioned policy in an env of one fixed style: style.observed differs)."""
-    wanted, given = policy.observation_space.shape, observation_space.shape
-    if wanted != given:
-        raise ConfigError(f"the policy observes {wanted[0]} values, the env of this config gives {given[0]}: "
-                          "a style-conditioned policy (style.observed=true) needs its own style keys fixed, "
-                          "e.g. style.clearance=0.15, not another style option")
+    wanted, given = policy.observation_space.shape[0], observation_space.shape[0]
+    if wanted == given:
+        return
+    why = ("a policy of one fixed style does not observe a style (this config has style.observed=true)"
+           if wanted < given else "a style-conditioned policy needs style.observed=true, which this config has not")
+    raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given}: {why}")
 
 
 def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:

@@ -9,6 +9,7 @@ rendering runs in a fresh Python process (``python -m gaitlab.render``) that get
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -20,6 +21,7 @@ import numpy as np
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import errors, metrics
+from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, is_range, override_key
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import open_run, write_atomic
@@ -69,6 +71,23 @@ def render(
     return _render_here(run, seed, overrides, out, schedule)
 
 
+def parse_at(text: str) -> tuple[float, list[str]]:
+    """``"6:style.clearance=0.2,style.period=0.72"`` -> ``(6.0, ["style.clearance=0.2", "style.period=0.72"])``:
+    the `schedule` entry of one ``--at``."""
+    seconds, _, overrides = text.partition(":")
+    try:
+        time = float(seconds)
+    except ValueError:
+        time = math.nan
+    keys = [o for o in overrides.split(",") if o]
+    if not (math.isfinite(time) and time >= 0) or not keys or any("=" not in o for o in keys):
+        raise GaitlabError(f"--at {text!r}: write SECONDS:KEY=VALUE[,KEY=VALUE...], e.g. 6:style.clearance=0.2")
+    allowed = {f"style.{key}" for key in STYLE_KEYS} | {f"command.{key}" for key in COMMAND_KEYS}
+    if any(o.split("=", 1)[0] not in allowed for o in keys):
+        raise GaitlabError(f"--at {text!r}: only {', '.join(sorted(allowed))} can change during an episode")
+    return time, keys
+
+
 def gl_environment() -> dict[str, str]:
     """MUJOCO_GL for headless rendering: osmesa on Linux with neither MUJOCO_GL nor a display set."""
     if "MUJOCO_GL" in os.environ or os.environ.get("DISPLAY") or not sys.platform.startswith("linux"):
@@ -104,9 +123,7 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, 
 
     paths = open_run(run)
     cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
-    # Every switch is checked (e.g. against a conditioned run's ranges) before minutes of rendering.
-    switches = [(time, config_module.load(paths.config, [*overrides, *keys], allow_groups=True))
-                for time, keys in schedule]
+    switches = _switches(paths.config, cfg, list(overrides), schedule)
     policy = load_policy(paths.root, cfg.train.device)
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
@@ -122,6 +139,24 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, 
         renderer.close()
         env.close()
     return [video, *snapshots]
+
+
+def _switches(config_path: Path, cfg, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
+    """The values each switch of `schedule` sets, checked (e.g. against a conditioned run's ranges)
+    before minutes of rendering. Switches add up: a key keeps its value until a later switch changes it."""
+    if schedule and cfg.task.resample_every:
+        raise GaitlabError("--at and task.resample_every both change the style during an episode; "
+                           "set task.resample_every=null to follow the schedule")
+    switches, named = [], []
+    for time, keys in sorted(schedule, key=lambda entry: entry[0]):
+        named += keys
+        at = config_module.load(config_path, [*overrides, *named], allow_groups=True)
+        values = {key: getattr(getattr(at, key.split(".")[0]), key.split(".")[1])
+                  for key in dict.fromkeys(override_key(o) for o in keys)}
+        if any(is_range(value) for value in values.values()):
+            raise GaitlabError(f"--at {time:g}:{','.join(keys)}: a switch sets numbers, not ranges")
+        switches.append((time, values))
+    return switches
 
 
 def _frame(renderer, env, shadows_and_reflections: bool) -> np.ndarray:

@@ -31,7 +31,8 @@ os.umask(_UMASK)
 STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep) and holds its jobs
 
 # The files of an evaluation folder (RUN/eval by default), written by gaitlab.evaluate.
-EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG, EVAL_GRID = "steps.parquet", "metrics.json", "eval_config.yaml", "grid.csv"
+EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG = "steps.parquet", "metrics.json", "eval_config.yaml"
+EVAL_GRID, EVAL_GRID_SOURCE = "grid.csv", "grid.json"  # gaitlab eval --grid: the table, and what it evaluated
 
 
 @dataclass(frozen=True)

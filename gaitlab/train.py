@@ -62,11 +62,17 @@ def run_name(cfg: Config) -> str:
     defaults = config_module.compose([])
     compared = config_module.experiment(cfg, seed=False)
     changed = {key: value for key, value in config_module.overrides_of(cfg).items() if key in compared}
-    short = [f"{key.rsplit('.', 1)[-1]}{value}".replace("/", "_").replace(" ", "") for key, value in changed.items()]
+    short = [f"{key.rsplit('.', 1)[-1]}{_short_value(value)}".replace("/", "_").replace(" ", "")
+             for key, value in changed.items()]
     ppo = [] if cfg.ppo.name == defaults.ppo.name else [f"ppo_{cfg.ppo.name}"]
     sim = [] if cfg.sim.name == defaults.sim.name else [f"sim_{cfg.sim.name}"]
     return new_run_name([cfg.style.name, cfg.command.name, cfg.ablation.name, *ppo, *sim, f"seed{cfg.train.seed}",
                          *short])
+
+
+def _short_value(value) -> str:
+    """A value as a run name shows it: a range [0.1, 0.18] as 0.1to0.18 (no brackets to quote in a shell)."""
+    return "to".join(f"{v:g}" for v in value) if isinstance(value, (list, tuple)) else str(value)
 
 
 def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
@@ -77,7 +83,7 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     """
     run = open_run(path)
     before = config_module.load(run.config)
-    cfg = config_module.load(run.config, overrides)
+    cfg = config_module.load(run.config, overrides, within_ranges=False)
     changed = config_module.changed_keys(before, cfg)
     _check_resume_changes(run, changed, overrides)
     status = read_status(run)
@@ -117,7 +123,7 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
         raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
     source = open_run(checkpoint.parent.parent)
     source_name = config_module.load(source.config).run.name
-    cfg = config_module.load(source.config, overrides)
+    cfg = config_module.load(source.config, overrides, within_ranges=False)  # a new experiment may widen a range
     if cfg.run.name == source_name:
         cfg.run.name = f"{source.root.name}-from-{timesteps}"
     run = create_run_folder(Path(cfg.run.root), cfg.run.name)

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import conditioning, config, reference, reward
+from gaitlab import conditioning, config, metrics, render, reward
 from gaitlab.cli import app
 from gaitlab.config import compose
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
@@ -98,11 +98,15 @@ def test_the_reward_follows_the_episodes_own_style_and_command(ranged_env):
         np.testing.assert_allclose(info["target_pos"][:2], command * step * DT, atol=1e-12)
 
 
-def test_fixed_styles_keep_the_papers_43_observations_and_draw_nothing(env):
+def test_fixed_styles_keep_the_papers_43_observations_and_draw_only_the_starting_foot(env):
     assert env.observation_space.shape == (OBS_SIZE,)
-    state = env.np_random.bit_generator.state
-    env.step(np.zeros(10))
-    assert env.np_random.bit_generator.state == state
+    for seed in range(3):
+        env.reset(seed=seed)
+        # The reset drew phi0 and nothing else, as before conditioning existed: fixed-style training
+        # sees the same episodes number for number.
+        expected = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+        expected.integers(2)
+        assert env.np_random.bit_generator.state == expected.bit_generator.state
 
 
 def test_a_switch_keeps_the_phase_and_the_commanded_path_continuous(ranged_env):
@@ -152,6 +156,8 @@ def test_a_conditioned_runs_config_loads_at_one_point_and_refuses_one_outside_it
         config.load(path, ["style.clearance=0.3"])
     with pytest.raises(ConfigError, match="command.vy=\\[-0.5, 0.0\\]: outside the range"):
         config.load(path, ["command.vy=[-0.5,0.0]"])
+    # A branch, a new experiment, may widen the range.
+    assert config.load(path, ["style.clearance=[0.05,0.3]"], within_ranges=False).style.clearance == [0.05, 0.3]
     # A fixed-style run has no range to stay in: another style is an experiment, as before.
     config.save(compose(["style=paper"]), path)
     assert config.load(path, ["style.clearance=0.3"]).style.clearance == 0.3
@@ -175,12 +181,19 @@ def test_a_schedule_switches_style_during_an_evaluation_episode(model):
                    "command.vx=0.6", "command.vy=0.0", "task.episode_steps=20"])
     env = CassieSineEnv(cfg, model=model)
     policy = ActorCriticPolicy(env.observation_space, env.action_space, lambda _: 0.0)
-    later = dataclasses.replace(cfg, style=dataclasses.replace(cfg.style, clearance=0.2, period=0.72))
+    switches = [(0.3, {"style.clearance": 0.2, "style.period": 0.72}), (0.45, {"command.vy": 0.2})]
     with torch.no_grad():
-        rows = list(episode_records(env, policy, seed=0, switches=[(0.3, later)]))
+        rows = list(episode_records(env, policy, seed=0, switches=switches))
     frame = pd.DataFrame(rows)
-    assert set(frame.loc[frame.t <= 0.3 + 1e-9, "style_clearance"]) == {0.1}
-    assert set(frame.loc[frame.t > 0.3 + 1e-9, "style_clearance"]) == {0.2}
+    before, after = frame[frame.t <= 0.3 + 1e-9], frame[frame.t > 0.3 + 1e-9]
+    assert set(before.style_clearance) == {0.1} and set(after.style_clearance) == {0.2}
+    assert set(after.style_period) == {0.72}
+    assert set(frame.style_double_support_ratio) == {0.2}  # a key no switch names stays as it was
+    assert set(frame.loc[frame.t > 0.45 + 1e-9, "command_vy"]) == {0.2}
+    assert set(frame.loc[frame.t > 0.45 + 1e-9, "command_vx"]) == {0.6}
+    assert set(frame.loc[frame.t > 0.45 + 1e-9, "style_period"]) == {0.72}  # the first switch still holds
+    # An episode that switched style asked for no one target.
+    assert math.isnan(metrics.episode_metrics(frame.assign(episode=0))["stride_period_target"])
     assert np.all(np.diff(frame.phase) > 0) and np.diff(frame.phase).max() < 2 * math.pi * DT / 0.72 + 1e-9
     fixed = CassieSineEnv(compose(["sim=paper"]), model=model)
     with pytest.raises(ConfigError, match="the policy observes 46 values, the env of this config gives 43"):
@@ -198,13 +211,14 @@ def test_a_fixed_style_policy_is_not_evaluated_as_a_conditioned_one(tiny_run):
     ("0.5:command.vx=0.3", (0.5, ["command.vx=0.3"])),
 ])
 def test_render_schedule_entries_parse(text, parsed):
-    assert conditioning.parse_switch(text) == parsed
+    assert render.parse_at(text) == parsed
 
 
-@pytest.mark.parametrize("text", ["style.clearance=0.2", "six:style.clearance=0.2", "6:", "6:train.seed=1"])
+@pytest.mark.parametrize("text", ["style.clearance=0.2", "six:style.clearance=0.2", "6:", "6:train.seed=1",
+                                  "6:style.observed=false", "6:style.clearance"])
 def test_bad_render_schedule_entries_are_refused(text):
     with pytest.raises(GaitlabError, match="--at"):
-        conditioning.parse_switch(text)
+        render.parse_at(text)
 
 
 def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
@@ -223,6 +237,8 @@ def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
     refused = runner.invoke(app, ["eval", str(run), "style.clearance=0.5"])
     assert refused.exit_code == 2 and refused.stderr.count("\n") == 1
     assert "style.clearance=0.5: outside the range the run was trained on" in refused.stderr
+    widened = runner.invoke(app, ["train", f"resume={run}", "style.clearance=[0.05,0.3]"])
+    assert widened.exit_code == 2 and "train resume=" in widened.stderr and "outside" not in widened.stderr
     # A style option inside the range is one point too: the policy still observes its style.
     at_paper = runner.invoke(app, ["eval", str(run), "--episodes", "1", "style=clearance_0.20"])
     assert at_paper.exit_code == 0 and "(target 0.2)" in at_paper.stderr, at_paper.output

@@ -66,7 +66,7 @@ def test_fields_are_overridable_and_typed():
     ("style.clerance=0.1", "style.clerance=0.1: unknown key; style has: name, clearance"),
     ("style.clearance=-0.1", "style.clearance=-0.1: must be > 0"),
     ("style.double_support_ratio=1.0", "style.double_support_ratio=1.0: must be in [0, 1)"),
-    ("style.period=0", "style.period=0: must be > 0"),
+    ("style.period=0", "style.period=0.0: must be > 0"),
     ("style.period=0.05", "at least two control steps"),
     ("command.vx=nan", "command.vx=nan: must be a finite number"),
     ("command.vx=fast", "command.vx"),

@@ -134,7 +134,7 @@ def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
 @pytest.mark.parametrize("args, fragment", [
     (["style=fancy"], "style=fancy: unknown option; style has:"),
     (["style.double_support_ratio=1.2"], "style.double_support_ratio=1.2: must be in [0, 1)"),
-    (["style.period=-1"], "style.period=-1: must be > 0"),
+    (["style.period=-1"], "style.period=-1.0: must be > 0"),
     (["resume=nowhere"], "nowhere: no such run folder"),
     (["resume=nowhere/checkpoints/step_000000000512.zip"], "not a checkpoint"),
 ])

@@ -136,16 +136,14 @@ class CassieSineEnv(gym.Env):
         self._observe(obs)
         return obs
 
-    def switch(self, style: StyleConfig | None = None, command: np.ndarray | None = None) -> None:
-        """From now on, follow another style and/or command. The reference's phase and the commanded
+    def switch(self, style: StyleConfig, command: np.ndarray) -> None:
+        """From now on, follow another style and command. The reference's phase and the commanded
         path go on from where they are, so neither jumps."""
         self._phase_anchor = (self.time, self.phase)
         self._path_anchor = (self.time, self._path())
-        if style is not None:
-            self.style = style
-        if command is not None:
-            self.command = np.asarray(command, dtype=float)
-            self._command_speed = float(np.linalg.norm(self.command))
+        self.style = style
+        self.command = np.asarray(command, dtype=float)
+        self._command_speed = float(np.linalg.norm(self.command))
 
     # --- gymnasium API ------------------------------------------------------------------------
 

@@ -3,6 +3,7 @@ style:
   clearance: 0.12
   double_support_ratio: 0.2
   period: 0.84
+  observed: false
 command:
   name: forward
   vx: 0.6
@@ -13,10 +14,10 @@ ablation:
   performance_weight: 0.5
   normalize_imitation: true
 ppo:
-  name: paper
+  name: stable
   n_steps: 256
-  batch_size: 128
-  n_epochs: 10
+  batch_size: 1024
+  n_epochs: 5
   learning_rate: 0.0003
   gamma: 0.99
   gae_lambda: 0.95
@@ -24,7 +25,12 @@ ppo:
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  desired_kl: 0.01
+  target_kl: 0.03
+  desired_kl: null
+  learning_rate_half_life: 1000000
+  normalize_observations: true
+  std_half_life: 1000000
+  std_floor: 0.1
   policy_kwargs:
     net_arch:
       pi:
@@ -76,15 +82,19 @@ task:
   nominal_pelvis_height: 1.03
   truncate_target: false
   penalize_vertical_velocity: false
+  resample_every: null
 train:
-  total_timesteps: 40000000
+  total_timesteps: 8000000
   seed: 0
   n_envs: 16
-  threads: null
+  threads: 1
   torch_threads: 1
   checkpoint_every: 204800
+  eval_every: 262144
+  eval_episodes_during: 5
+  stop_after_walking: 12
   eval_episodes: 10
   device: cpu
 run:
-  name: paper-forward-fast-kl0.01-from-4.5M
-  root: assets/finetune
+  name: stable-stdhalf1M-lrhalf1M-seed0
+  root: assets/recipe/study-screen2
