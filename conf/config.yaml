@@ -20,7 +20,7 @@ task:
   resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode
 
 train:
-  total_timesteps: 8000000     # the recipe walks within 2-3 M samples (docs/results.md); the authors' script: 4e7
+  total_timesteps: 5000000     # the recipe first walked at 2.1-2.4 M samples in 3 seeds (docs/results.md); the authors': 4e7
   seed: 0
   n_envs: 16
   threads: null                # physics threads; null = all cores

@@ -12,6 +12,7 @@ import dataclasses
 import io
 import json
 import sys
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence
@@ -218,9 +219,17 @@ def evaluations_figure(
 SMOOTHING_NOTE = "lines: EMA; bands: middle half of the raw values (1 seed) or range over seeds"
 
 
+LEGEND_WIDTH = 150  # characters of legend text across a figure
+
+
 def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize="small",
+    # Labels name the config keys in which comparisons differ and can be long: wrap them, and put
+    # as many side by side as fit.
+    labels = [textwrap.fill(label, LEGEND_WIDTH // 2) for label in labels]
+    widest = max((len(line) for label in labels for line in label.splitlines()), default=1)
+    columns = max(1, min(len(labels), 4, LEGEND_WIDTH // widest))
+    fig.legend(handles, labels, loc="outside lower center", ncols=columns, fontsize="small",
                title=title, title_fontsize="small")
 
 

@@ -18,7 +18,7 @@ def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():
     # The std's ceiling and the learning rate halve together every 1 M samples; the std starts at 1.
     assert (cfg.ppo.std_half_life, cfg.ppo.learning_rate_half_life, cfg.ppo.std_floor) == (1_000_000, 1_000_000, 0.1)
     assert cfg.ppo.desired_kl is None and cfg.ppo.policy_kwargs.log_std_init == 0
-    assert cfg.train.total_timesteps == 8_000_000 and cfg.train.eval_every > 0
+    assert cfg.train.total_timesteps == 5_000_000 and cfg.train.eval_every > 0
 
 
 def test_ppo_paper_sim_paper_is_the_papers_algorithm(tmp_path):

@@ -133,7 +133,7 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     assert "ablation=unnormalized train.total_timesteps=4096 train.seed=1" in text
     rate = sweep.MEASURED_SAMPLES_PER_SECOND[("fast", "stable")]  # the defaults
     assert f"cost: 16,384 samples, about {16384 / rate / 3600:.1f} machine-hours at sim=paper ppo=paper: 581" in text
-    hours = 8_000_000 * 2 / rate / 3600
+    hours = 5_000_000 * 2 / rate / 3600  # the default train.total_timesteps, 2 jobs
     assert f"about {hours:.1f} machine-hours" in sweep.dry_run(["ablation=normalization"])
     text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000"], samples_per_second=10.0)
     assert "72,000 samples, about 2.0 machine-hours at 10 samples/s (--samples-per-second)" in text

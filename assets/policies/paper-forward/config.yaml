@@ -84,8 +84,8 @@ task:
   penalize_vertical_velocity: false
   resample_every: null
 train:
-  total_timesteps: 8000000
-  seed: 0
+  total_timesteps: 10000000
+  seed: 1
   n_envs: 16
   threads: 1
   torch_threads: 1
@@ -96,5 +96,5 @@ train:
   eval_episodes: 10
   device: cpu
 run:
-  name: stable-stdhalf1M-lrhalf1M-seed0
-  root: assets/recipe/study-screen2
+  name: default-seed1
+  root: assets/recipe
