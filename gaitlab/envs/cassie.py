@@ -61,9 +61,9 @@ class CassieSineEnv(gym.Env):
         self.render_mode = render_mode
         self.substeps = cfg.sim.substeps
         self.control_period = cfg.sim.control_period
-        self.style: StyleConfig = conditioning.draw_style(cfg.style, self.np_random)
-        self.command = conditioning.draw_command(cfg.command, self.np_random)
-        self._command_speed = float(np.linalg.norm(self.command))
+        self.style: StyleConfig
+        self.command: np.ndarray
+        self._draw_task()
         self._nominal_targets = np.tile(np.asarray(cfg.robot.nominal_targets, dtype=float), 2)
         limit = cfg.robot.action_limit
         self.action_space = gym.spaces.Box(-limit, limit, (ACTION_SIZE,), np.float32)
