@@ -157,6 +157,21 @@ def _metrics_table(mean: dict) -> str:
 
 
 @app.command()
+def ship(
+    run: RunFolder,
+    target: Annotated[Path, typer.Argument(help="The folder to create, e.g. assets/policies/NAME.",
+                                           show_default=False)],
+) -> None:
+    """Copy a run's best policy (RUN/best/) into a folder of its own: the policy alone, its config
+    and the run's logs up to it. `gaitlab eval TARGET` then measures it; prints the folder."""
+    with _reported_errors():
+        from gaitlab.policies import ship as ship_policy
+
+        shipped = ship_policy(run, target)
+    print(shipped.root)
+
+
+@app.command()
 def plot(
     path: Annotated[Path, typer.Argument(help="A run folder, a study folder (gaitlab sweep) or a folder holding "
                                               "runs and studies.", show_default=False)],

@@ -34,6 +34,10 @@ METRIC_KEYS = (
     "stride_period",
     "stride_period_target",
     "imitation_rmse",
+    "pelvis_height",
+    "peak_lift_speed",
+    "peak_drop_speed",
+    "landing_speed",
 )
 
 
@@ -105,6 +109,37 @@ def stride_period(contact: np.ndarray, height: np.ndarray, time: np.ndarray) -> 
     intervals = [np.diff([time[s.stop] for s in swings(contact[:, foot], height[:, foot])])
                  for foot in range(contact.shape[1])]
     return _mean(np.concatenate(intervals))
+
+
+def peak_foot_speeds(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> tuple[float, float]:
+    """Mean over the complete swings of both feet of the fastest rise and the fastest fall (m/s,
+    both positive): how quickly the feet go up and down (Sec. IV-C, Fig. 10). NaN without a swing.
+
+    Args:
+        velocity: (n, feet) foot vertical velocities (m/s, up positive).
+        contact: (n, feet) foot contacts.
+        height: (n, feet) foot heights (m).
+    """
+    per_swing = _per_swing(velocity, contact, height)
+    return _mean(np.array([v.max() for v in per_swing])), _mean(np.array([-v.min() for v in per_swing]))
+
+
+def landing_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
+    """Mean downward foot speed (m/s) at the last airborne step before each touch-down of both feet:
+    how hard the feet land (Sec. IV-C, Fig. 9). NaN without a swing. Arguments as `peak_foot_speeds`."""
+    return _mean(np.array([-v[-1] for v in _per_swing(velocity, contact, height)]))
+
+
+def _per_swing(values: np.ndarray, contact: np.ndarray, height: np.ndarray) -> list[np.ndarray]:
+    """`values` (n, feet) during each complete swing of each foot."""
+    values, contact, height = np.asarray(values), np.asarray(contact), np.asarray(height)
+    return [values[s, foot] for foot in range(values.shape[1]) for s in swings(contact[:, foot], height[:, foot])]
+
+
+def pelvis_height(height: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
+    """Mean pelvis height (m) over the steps after `warmup` (s): part of the whole-body posture that
+    a style changes (Sec. IV-C, Fig. 7-8). NaN without such steps."""
+    return _mean(np.asarray(height)[np.asarray(time) > warmup])
 
 
 def double_support_fraction(contact: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
@@ -215,6 +250,9 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
+        "pelvis_height": pelvis_height(episode["pelvis_z"].to_numpy(), time),
+        "landing_speed": landing_speed(feet(episode, "v_foot"), contact, height),
+        **dict(zip(("peak_lift_speed", "peak_drop_speed"), peak_foot_speeds(feet(episode, "v_foot"), contact, height))),
         **style_targets(style),
     }
     return {key: values[key] for key in METRIC_KEYS}

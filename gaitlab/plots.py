@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import math
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -32,7 +33,8 @@ from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPat
 
 FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
-FOOT_WINDOW_S = 3.0  # s of foot heights shown, from the end of the warm-up when the episode lasts
+FOOT_STRIDES = 2  # strides of the longest period shown in every foot-height panel, after the warm-up
+FOOT_PANELS_PER_ROW = 4
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
 GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
 SUCCESS_SURVIVAL_STEPS = metrics.SUCCESS_SURVIVAL_STEPS
@@ -325,8 +327,9 @@ def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[M
 def foot_heights_figure(
     episodes: Mapping[str, pd.DataFrame], title: str, colors: Optional[Mapping[str, str]] = None
 ) -> Figure:
-    """Fig. 8-10: foot heights against the reference over time, one panel per comparison, and a last
-    panel of the left foot's height against its vertical velocity.
+    """Fig. 8-10: foot heights against the reference, one panel per comparison on the same axes
+    (FOOT_STRIDES strides of the longest period), and a last panel of the left foot's height
+    against its vertical velocity.
 
     Args:
         episodes: per comparison label, one evaluation episode's steps rows.
@@ -334,24 +337,31 @@ def foot_heights_figure(
         colors: per label, its color in the last panel (default: the color cycle in order).
     """
     colors = colors or default_colors(episodes)
+    length = FOOT_STRIDES * max(float(episode["style_period"].max()) for episode in episodes.values())
+    shown = {label: episode[foot_window(episode["t"].to_numpy(), length)] for label, episode in episodes.items()}
     panels = len(episodes) + 1
-    fig = Figure(figsize=(4.3 * panels, 3.8), layout="constrained")
-    axes = fig.subplots(1, panels)
-    lettered = list(_lettered(episodes.items()))
-    for ax, (letter, (label, episode)) in zip(axes, lettered):
-        shown = episode[foot_window(episode["t"].to_numpy())]
+    columns = min(panels, FOOT_PANELS_PER_ROW)
+    rows = math.ceil(panels / columns)
+    fig = Figure(figsize=(4.3 * columns, 3.8 * rows), layout="constrained")
+    grid = fig.subplots(rows, columns, squeeze=False).ravel()
+    for unused in grid[panels:]:
+        unused.set_axis_off()
+    axes = grid[:panels]
+    for ax in axes[1:-1]:  # the same height scale; each x axis spans `length` s
+        ax.sharey(axes[0])
+    lettered = list(_lettered(shown.items()))
+    for ax, (letter, (label, steps)) in zip(axes, lettered):
         for side, color in zip(metrics.SIDES, (LEFT, RIGHT)):
-            ax.plot(shown["t"], shown[f"h_ref_{side}"], color=color, ls="--", lw=1, label=f"{side} reference")
-            ax.plot(shown["t"], shown[f"h_foot_{side}"], color=color, label=f"{side} foot")
+            ax.plot(steps["t"], steps[f"h_ref_{side}"], color=color, ls="--", lw=1, label=f"{side} reference")
+            ax.plot(steps["t"], steps[f"h_foot_{side}"], color=color, label=f"{side} foot")
         ax.set_title(f"({letter}) {label}", fontsize="medium")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("foot height (m)")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize="small")
     phase_ax = axes[-1]
-    for letter, (label, episode) in lettered:
-        shown = episode[foot_window(episode["t"].to_numpy())]
-        phase_ax.plot(shown["v_foot_left"], shown["h_foot_left"], color=colors[label], label=f"({letter}) {label}")
+    for letter, (label, steps) in lettered:
+        phase_ax.plot(steps["v_foot_left"], steps["h_foot_left"], color=colors[label], label=f"({letter}) {label}")
     phase_ax.set_title(f"({_letter(len(lettered))}) left foot: height vs. vertical velocity", fontsize="medium")
     phase_ax.set_xlabel("foot vertical velocity (m/s)")
     phase_ax.set_ylabel("foot height (m)")
@@ -410,11 +420,11 @@ def mark_indices(time: np.ndarray, interval: float) -> np.ndarray:
     return np.unique(np.abs(time[None, :] - marks[:, None]).argmin(axis=1)) if marks.size else np.array([], int)
 
 
-def foot_window(time: np.ndarray) -> np.ndarray:
-    """Which steps the foot-height panels show: FOOT_WINDOW_S after the warm-up when the episode
-    lasts that long, else its first FOOT_WINDOW_S."""
-    start = metrics.WARMUP_S if time[-1] >= metrics.WARMUP_S + FOOT_WINDOW_S else 0.0
-    return (time > start) & (time <= start + FOOT_WINDOW_S)
+def foot_window(time: np.ndarray, length: float) -> np.ndarray:
+    """Which steps a foot-height panel shows: `length` s after the warm-up when the episode lasts
+    that long, else its first `length` s."""
+    start = metrics.WARMUP_S if time[-1] >= metrics.WARMUP_S + length else 0.0
+    return (time > start) & (time <= start + length)
 
 
 def default_colors(labels: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:

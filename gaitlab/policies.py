@@ -1,4 +1,5 @@
-"""Policies on disk: which file a path means, loading it as an SB3 policy, saving one without optimizer state.
+"""Policies on disk: which file a path means, loading it as an SB3 policy, saving one without optimizer
+state, and shipping a run's best policy in a folder of its own.
 
 Two kinds of file hold a policy. A training checkpoint (RUN/checkpoints/step_N.zip, RUN/model.zip)
 is an SB3 PPO archive: the policy, its optimizer state and the algorithm's data, so that training
@@ -23,7 +24,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.errors import ConfigError, RunFolderError, first_line
-from gaitlab.runs import RunPaths, checkpoints, write_atomic
+from gaitlab.runs import RunPaths, checkpoints, open_run, truncate_csv, write_atomic
 
 MODEL_FILE = "model.zip"
 _NO_SCHEDULE = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
@@ -93,6 +94,32 @@ def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
     torch.save({"state_dict": policy.state_dict(), "data": policy._get_constructor_parameters(),
                 "timesteps": int(timesteps)}, buffer)
     write_atomic(path, buffer.getvalue())
+
+
+def ship(run: Path | str, target: Path | str) -> RunPaths:
+    """Copies a run's best policy (RUN/best/) into a folder of its own, such as assets/policies/NAME:
+    model.zip (the policy alone), config.yaml, and the run's episodes.csv and eval.csv up to the
+    policy's samples, so that `gaitlab plot` shows how it was reached. Returns the new folder.
+
+    Raises:
+        RunFolderError: no such run, a run without best/, or a target that exists.
+    """
+    source = open_run(run)
+    best = RunPaths(source.best)
+    if not best.model.is_file() or not best.config.is_file():
+        raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
+    shipped = RunPaths(Path(target))
+    if shipped.root.exists():
+        raise RunFolderError(f"{shipped.root} exists already; remove it or choose another folder")
+    timesteps = _load_file(best.model, "cpu")[1].timesteps
+    shipped.root.mkdir(parents=True)
+    for source_file, shipped_file in ((best.model, shipped.model), (best.config, shipped.config),
+                                      (source.episodes, shipped.episodes), (source.evaluations, shipped.evaluations)):
+        if source_file.is_file():
+            write_atomic(shipped_file, source_file.read_bytes())
+    truncate_csv(shipped.episodes, "timesteps", timesteps)
+    truncate_csv(shipped.evaluations, "timesteps", timesteps)
+    return shipped
 
 
 def _load_file(path: Path, device: str) -> tuple[ActorCriticPolicy, PolicySource]:

@@ -143,16 +143,16 @@ def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = Launch
 
     def record(job: Job, error: Optional[str]) -> None:
         errors[job.name] = error
-        write_summary(folder, study_plan.jobs, errors)
+        write_summary(folder, study_plan, errors)
 
     again = _resume_command(args, folder, options)
     try:
         with _sigterm_as_interrupt():
             launch(options, folder, study_plan.jobs, record)
     except (Interrupted, KeyboardInterrupt):
-        write_summary(folder, study_plan.jobs, errors)
+        write_summary(folder, study_plan, errors)
         raise Interrupted(f"study interrupted; summary so far in {folder / SUMMARY_FILE}; continue with: {again}") from None
-    summary = write_summary(folder, study_plan.jobs, errors)
+    summary = write_summary(folder, study_plan, errors)
     unfinished = summary[summary.state != COMPLETED]
     if len(unfinished):
         raise RunFailed(f"{len(unfinished)} of {len(summary)} runs did not complete ({', '.join(unfinished.run)}); "
@@ -184,9 +184,10 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
     return "\n".join(lines)
 
 
-def write_summary(folder: Path, jobs: list[Job], errors: dict[str, Optional[str]]) -> pd.DataFrame:
+def write_summary(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
     """summary.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
-    rows = [_summary_row(Path(folder) / job.name, job, errors.get(job.name)) for job in jobs]
+    rows = [_summary_row(Path(folder) / job.name, job, study_plan.configs[job.name].train.total_timesteps,
+                         errors.get(job.name)) for job in study_plan.jobs]
     summary = pd.DataFrame(rows, columns=STUDY_SUMMARY_COLUMNS)
     write_atomic(Path(folder) / SUMMARY_FILE, summary.to_csv(index=False))
     return summary
@@ -234,21 +235,24 @@ def _check_same_jobs(folder: Path, jobs: list[Job]) -> None:
                              f"(its study.yaml holds the jobs)")
 
 
-def _summary_row(root: Path, job: Job, error: Optional[str]) -> dict[str, Any]:
+def _summary_row(root: Path, job: Job, budget: int, error: Optional[str]) -> dict[str, Any]:
     run = RunPaths(root)
     status = read_status(run)
     state = status.get("state") or ("failed" if error else "not started")
     return {"run": job.name, "variant": job.variant, "seed": job.seed, "state": state,
-            "samples": status.get("timesteps", 0), **_final_means(run),
+            "samples": status.get("timesteps", 0), **_final_means(run, budget),
             "wall_s": round(float(status.get("wall_s", math.nan)), 1), "error": error or status.get("error", "")}
 
 
-def _final_means(run: RunPaths) -> dict[str, float]:
-    """Means of the last RECENT_EPISODES episodes; NaN without episodes."""
+def _final_means(run: RunPaths, budget: int) -> dict[str, float]:
+    """Means of the last RECENT_EPISODES episodes within the study's budget of samples (a reused run
+    may have trained on past it); NaN without episodes."""
     try:
-        episodes = read_csv(run.episodes).tail(RECENT_EPISODES) if run.episodes.is_file() else pd.DataFrame()
+        episodes = read_csv(run.episodes) if run.episodes.is_file() else pd.DataFrame()
     except RunFolderError:  # an unreadable log leaves its figures empty, not the summary unwritten
         episodes = pd.DataFrame()
+    if "timesteps" in episodes:
+        episodes = episodes[episodes["timesteps"] <= budget].tail(RECENT_EPISODES)
     return {column: float(episodes[column].mean()) if column in episodes else math.nan for column in FINAL_COLUMNS}
 
 

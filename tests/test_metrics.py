@@ -81,6 +81,28 @@ def test_walking_trace_gives_the_gait_it_was_built_with():
     assert metrics.stride_period(contact, height, time) == pytest.approx(28 * DT)
 
 
+def test_foot_speeds_are_the_fastest_rise_and_fall_of_each_swing_and_the_fall_at_touch_down():
+    trace = walking_trace(periods=3)
+    velocity = np.zeros_like(trace["height"])
+    for foot, (swing, rise) in enumerate(((LEFT_SWING, 1.0), (RIGHT_SWING, 2.0))):
+        for start in range(STANDING_STEPS, len(velocity), PERIOD_STEPS):
+            steps = [start + k for k in swing]
+            velocity[steps[:5], foot] = [0.5 * rise, rise, 0.5 * rise, 0.2, 0.0]  # up to the peak
+            velocity[steps[5:], foot] = [-0.1, -0.3, -1.5 * rise, -0.4, -0.25 * rise]  # down, then landing
+    lift, drop = metrics.peak_foot_speeds(velocity, trace["contact"], trace["height"])
+    assert lift == pytest.approx(1.5)  # left swings rise at 1.0 m/s at most, right ones at 2.0
+    assert drop == pytest.approx(2.25)
+    assert metrics.landing_speed(velocity, trace["contact"], trace["height"]) == pytest.approx(0.375)
+    no_swing = np.ones((10, 2), dtype=bool)
+    assert math.isnan(metrics.landing_speed(np.zeros((10, 2)), no_swing, np.zeros((10, 2))))
+
+
+def test_pelvis_height_is_the_mean_after_the_warm_up():
+    time = DT * np.arange(1, 101)
+    height = np.where(time > metrics.WARMUP_S, 0.9, 1.0)
+    assert metrics.pelvis_height(height, time) == pytest.approx(0.9)
+
+
 def test_velocity_error_is_the_mean_norm_after_the_warm_up():
     time = DT * np.arange(1, 201)
     command = np.array([0.6, 0.0])

@@ -52,3 +52,24 @@ def test_a_torn_file_is_one_clear_error(tmp_path, trained_run):
     shutil.copytree(trained_run, empty, ignore=shutil.ignore_patterns("model.zip", "checkpoints"))
     with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
         policies.load(empty)
+
+
+def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwrite(tiny_run, tmp_path):
+    run = runs.RunPaths(tiny_run)
+    policy, _ = policies.load(run.model)
+    best = runs.RunPaths(run.best)
+    best.root.mkdir(exist_ok=True)
+    policies.save_policy(policy, best.model, 1024)
+    shutil.copy(run.config, best.config)
+    run.evaluations.write_text("timesteps,walks\n1024,0\n2048,0\n")
+    shipped = policies.ship(tiny_run, tmp_path / "policies" / "tiny")
+    np.testing.assert_array_equal(_actions(gaitlab.load_policy(shipped.root)), _actions(policy))
+    assert policies.load(shipped.root)[1].timesteps == 1024
+    assert runs.read_csv(shipped.evaluations).timesteps.tolist() == [1024]
+    assert runs.read_csv(shipped.episodes).timesteps.max() <= 1024 < runs.read_csv(run.episodes).timesteps.max()
+    assert shipped.config.read_text() == run.config.read_text()
+    with pytest.raises(RunFolderError, match="exists already"):
+        policies.ship(tiny_run, shipped.root)
+    shutil.rmtree(best.root)
+    with pytest.raises(RunFolderError, match="no best/ policy yet"):
+        policies.ship(tiny_run, tmp_path / "policies" / "other")

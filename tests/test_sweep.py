@@ -123,7 +123,7 @@ def test_slurm_options_become_submitit_parameters():
                                              "slurm_array_parallelism": 4}
     with pytest.raises(ConfigError, match="--slurm partion=x: expected KEY=VALUE"):
         LaunchOptions("slurm", slurm=("partion=x",)).submitit_parameters()
-    assert "a SLURM array of 2 jobs, 8 thread(s) each, 600 min limit, partition cpu" in sweep.dry_run(
+    assert "a SLURM array of 4 jobs, 8 thread(s) each, 600 min limit, partition cpu" in sweep.dry_run(
         ["ablation=normalization"], options)  # planned anywhere; running needs srun
 
 
@@ -133,9 +133,9 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     assert "ablation=unnormalized train.total_timesteps=4096 train.seed=1" in text
     rate = sweep.MEASURED_SAMPLES_PER_SECOND[("fast", "stable")]  # the defaults
     assert f"cost: 16,384 samples, about {16384 / rate / 3600:.1f} machine-hours at sim=paper ppo=paper: 581" in text
-    hours = 5_000_000 * 2 / rate / 3600  # the default train.total_timesteps, 2 jobs
+    hours = 5_000_000 * 4 / rate / 3600  # the default train.total_timesteps, 2 variants x the study's 2 seeds
     assert f"about {hours:.1f} machine-hours" in sweep.dry_run(["ablation=normalization"])
-    text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000"], samples_per_second=10.0)
+    text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000", "seeds=1"], samples_per_second=10.0)
     assert "72,000 samples, about 2.0 machine-hours at 10 samples/s (--samples-per-second)" in text
     assert list(tmp_path.iterdir()) == []
 
@@ -331,6 +331,20 @@ def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path
     assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
     with pytest.raises(ConfigError, match="fewer than the study's train.total_timesteps=4096"):
         sweep.plan([*study, "train.total_timesteps=4096", f"reuse={source}"], LOCAL)
+
+
+def test_the_summary_of_a_run_that_trained_past_the_studys_budget_stops_at_the_budget(tmp_path, fake, trained_run):
+    from tests.helpers import TINY
+
+    study = ["ablation=normalization", *TINY, "seeds=1", "train.total_timesteps=1024"]
+    fake()
+    folder = sweep.run_study([*study, f"reuse={trained_run}", f"run.root={tmp_path}"], LOCAL)
+    episodes = pd.read_csv(trained_run / "episodes.csv")
+    within = episodes[episodes.timesteps <= 1024].tail(64)
+    row = pd.read_csv(folder / "summary.csv").set_index("run").loc["none-seed0"]
+    assert row.samples == 2048
+    assert row.survival_steps == pytest.approx(within.survival_steps.mean())
+    assert row.survival_steps != pytest.approx(episodes.tail(64).survival_steps.mean())
 
 
 def test_reuse_of_a_run_with_another_config_or_of_no_run_is_one_line(tmp_path, trained_run):
