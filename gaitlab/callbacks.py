@@ -22,7 +22,7 @@ from gaitlab import config as config_module
 from gaitlab import metrics
 from gaitlab.config import Config, default_threads
 from gaitlab.progress import Progress
-from gaitlab.runs import RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
+from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 
 
 class Clock:
@@ -254,7 +254,6 @@ def _plain(value: Any) -> Any:
 EVAL_COLUMNS = ["timesteps", "wall_s", "survival_steps", "survival_min", "velocity_error", "clearance",
                 "stride_period", "imitation_rmse", "walks", "eval_s"]
 EVAL_SEED = 1_000_000  # evaluation episode i resets with seed EVAL_SEED + i, a seed no training env gets
-BEST_EVALUATION = "evaluation.json"  # beside best/'s model.zip and config.yaml
 
 
 class PeriodicEvaluation(BaseCallback):

@@ -60,8 +60,7 @@ def evaluate(
         RunFolderError: no such run, or no model or readable checkpoint in it yet.
         ConfigError: an override that does not fit the config.
     """
-    if episodes < 1:
-        raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
+    check_episodes(episodes)
     paths = open_run(run)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     if checkpoint is not None and not Path(checkpoint).is_file():
@@ -71,6 +70,12 @@ def evaluate(
     result = {**metrics.summarize(steps), **provenance(source, overrides)}
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
     return result
+
+
+def check_episodes(episodes: int) -> None:
+    """One line for an evaluation of no episodes."""
+    if episodes < 1:
+        raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
 
 
 def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:

@@ -63,8 +63,9 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     from gaitlab import policies
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.envs.robot import build_model
-    from gaitlab.evaluate import provenance, rollouts
+    from gaitlab.evaluate import check_episodes, provenance, rollouts
 
+    check_episodes(episodes)
     paths = open_run(run)
     trained = config_module.load(paths.config)
     policy, source = policies.load(paths.root, trained.train.device)
@@ -76,8 +77,10 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         for number, point in enumerate(points, 1):
             cfg = config_module.load(paths.config, [f"{key}={value}" for key, value in point.items()])
             env = CassieSineEnv(cfg, model=model)
-            result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))
-            env.close()
+            try:
+                result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))
+            finally:
+                env.close()
             rows.append(_row(cfg, result))
             progress.update(number)
     finally:

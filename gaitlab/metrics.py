@@ -20,7 +20,8 @@ from gaitlab.config import STYLE_KEYS, StyleConfig, ranged
 from gaitlab.envs.constants import SIDES
 from gaitlab.progress import RECENT_EPISODES
 
-# s; the start from standing still is not yet the gait, so velocity error and double support skip it.
+# s; the start from standing still is not yet the gait, so the metrics of every step (velocity error,
+# double support, pelvis height) skip it; those of whole swings count every complete swing.
 WARMUP_S = 2.0
 # Each measured value, then the style's value it is compared with ("next to").
 METRIC_KEYS = (
@@ -34,7 +35,7 @@ METRIC_KEYS = (
     "stride_period",
     "stride_period_target",
     "imitation_rmse",
-    "pelvis_height",
+    "mean_pelvis_height",
     "peak_lift_speed",
     "peak_drop_speed",
     "landing_speed",
@@ -81,9 +82,7 @@ def swing_peaks(height: np.ndarray, contact: np.ndarray) -> np.ndarray:
         height: (n, feet) foot heights (m).
         contact: (n, feet) foot contacts.
     """
-    height, contact = np.asarray(height), np.asarray(contact)
-    return np.array([height[s, foot].max() for foot in range(height.shape[1])
-                     for s in swings(contact[:, foot], height[:, foot])])
+    return np.array([h.max() for h in _per_swing(height, contact, height)])
 
 
 def clearance(height: np.ndarray, contact: np.ndarray) -> float:
@@ -111,22 +110,27 @@ def stride_period(contact: np.ndarray, height: np.ndarray, time: np.ndarray) -> 
     return _mean(np.concatenate(intervals))
 
 
-def peak_foot_speeds(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> tuple[float, float]:
-    """Mean over the complete swings of both feet of the fastest rise and the fastest fall (m/s,
-    both positive): how quickly the feet go up and down (Sec. IV-C, Fig. 10). NaN without a swing.
+def peak_lift_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
+    """Mean over the complete swings of both feet of the fastest upward foot velocity (m/s): how
+    quickly the feet go up (Sec. IV-C, Fig. 10). NaN without a swing.
 
     Args:
         velocity: (n, feet) foot vertical velocities (m/s, up positive).
         contact: (n, feet) foot contacts.
         height: (n, feet) foot heights (m).
     """
-    per_swing = _per_swing(velocity, contact, height)
-    return _mean(np.array([v.max() for v in per_swing])), _mean(np.array([-v.min() for v in per_swing]))
+    return _mean(np.array([v.max() for v in _per_swing(velocity, contact, height)]))
+
+
+def peak_drop_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
+    """Mean over the complete swings of the fastest downward foot speed (m/s, down positive): how
+    quickly the feet come down (Fig. 10). Arguments as `peak_lift_speed`."""
+    return _mean(np.array([-v.min() for v in _per_swing(velocity, contact, height)]))
 
 
 def landing_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
-    """Mean downward foot speed (m/s) at the last airborne step before each touch-down of both feet:
-    how hard the feet land (Sec. IV-C, Fig. 9). NaN without a swing. Arguments as `peak_foot_speeds`."""
+    """Mean downward foot speed (m/s) at the last airborne step before each touch-down: how hard the
+    feet land (Sec. IV-C, Fig. 9). Arguments as `peak_lift_speed`."""
     return _mean(np.array([-v[-1] for v in _per_swing(velocity, contact, height)]))
 
 
@@ -136,7 +140,7 @@ def _per_swing(values: np.ndarray, contact: np.ndarray, height: np.ndarray) -> l
     return [values[s, foot] for foot in range(values.shape[1]) for s in swings(contact[:, foot], height[:, foot])]
 
 
-def pelvis_height(height: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
+def mean_pelvis_height(height: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
     """Mean pelvis height (m) over the steps after `warmup` (s): part of the whole-body posture that
     a style changes (Sec. IV-C, Fig. 7-8). NaN without such steps."""
     return _mean(np.asarray(height)[np.asarray(time) > warmup])
@@ -209,7 +213,7 @@ def style_targets(style: StyleConfig) -> dict[str, float]:
         return dict.fromkeys(("clearance_target", "double_support_fraction_target", "stride_period_target"), math.nan)
     return {
         "clearance_target": style.clearance,
-        "double_support_fraction_target": float(reference.double_support_fraction(style)),
+        "double_support_fraction_target": float(reference.double_support_fraction(style.double_support_ratio)),
         "stride_period_target": style.period,
     }
 
@@ -239,6 +243,7 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
     time = episode["t"].to_numpy()
     contact = feet(episode, "contact").astype(bool)
     height = feet(episode, "h_foot")
+    foot_velocity = feet(episode, "v_foot")
     values = {
         "survival_steps": len(episode),
         "velocity_error": velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
@@ -250,9 +255,10 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
-        "pelvis_height": pelvis_height(episode["pelvis_z"].to_numpy(), time),
-        "landing_speed": landing_speed(feet(episode, "v_foot"), contact, height),
-        **dict(zip(("peak_lift_speed", "peak_drop_speed"), peak_foot_speeds(feet(episode, "v_foot"), contact, height))),
+        "mean_pelvis_height": mean_pelvis_height(episode["pelvis_z"].to_numpy(), time),
+        "peak_lift_speed": peak_lift_speed(foot_velocity, contact, height),
+        "peak_drop_speed": peak_drop_speed(foot_velocity, contact, height),
+        "landing_speed": landing_speed(foot_velocity, contact, height),
         **style_targets(style),
     }
     return {key: values[key] for key in METRIC_KEYS}

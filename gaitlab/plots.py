@@ -28,7 +28,6 @@ from gaitlab import config as config_module
 from gaitlab import metrics, reference
 from gaitlab.config import GROUPS, Config, StyleConfig
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.grid import GRID_COLUMNS
 from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
 
 FORMATS = ("png", "pdf")
@@ -239,6 +238,10 @@ def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
 CLEARANCE_TOLERANCE = 0.02  # m
 PERIOD_TOLERANCE = 0.05  # share of the asked period
 GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
+# The grid.csv columns the style map reads (a grid written by an older gaitlab may lack others).
+STYLE_MAP_COLUMNS = ("command_vx", "command_vy", "survival_min", "walks", "clearance", "clearance_target",
+                     "stride_period", "stride_period_target", "style_double_support_ratio",
+                     "double_support_fraction", "velocity_error")
 
 
 def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") -> Figure:
@@ -269,7 +272,7 @@ def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") ->
     period.set(xlabel="asked period T (s)", ylabel="measured stride period (s)",
                title=f"(b) stride period (band ±{PERIOD_TOLERANCE:.0%})")
     ratios = np.linspace(grid.style_double_support_ratio.min(), grid.style_double_support_ratio.max(), 50)
-    support.plot(ratios, 4 * np.arcsin(ratios) / (2 * np.pi), color="0.4", lw=1, label="reference's share")
+    support.plot(ratios, reference.double_support_fraction(ratios), color="0.4", lw=1, label="reference's share")
     support.set(xlabel="asked double-support ratio Δh/h", ylabel="measured double-support fraction",
                 title="(c) double support (line: the reference's, 4 asin(Δh/h) / 2π)")
     velocity.axhline(metrics.WALK_VELOCITY_ERROR, color="0.4", ls=":", lw=1)
@@ -679,7 +682,7 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     progress = _read_log(paths.progress, "PPO statistics", [PROGRESS_SAMPLES]).rename(
         columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
-    grid = _read_log(paths.eval / EVAL_GRID, "style map", list(GRID_COLUMNS))
+    grid = _read_log(paths.eval / EVAL_GRID, "style map", list(STYLE_MAP_COLUMNS))
     evaluations = _read_log(paths.evaluations, "evaluations during training",
                             ["timesteps", "wall_s", "walks", *(column for column, _, _ in EVALUATION_PANELS)])
     if episodes.empty and steps is None and grid.empty:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import shutil
 import sys
 import zipfile
 from dataclasses import dataclass
@@ -24,7 +25,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.errors import ConfigError, RunFolderError, first_line
-from gaitlab.runs import RunPaths, checkpoints, open_run, truncate_csv, write_atomic
+from gaitlab.runs import BEST_EVALUATION, RunPaths, checkpoints, open_run, truncate_csv, write_atomic
 
 MODEL_FILE = "model.zip"
 _NO_SCHEDULE = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
@@ -98,28 +99,39 @@ def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
 
 def ship(run: Path | str, target: Path | str) -> RunPaths:
     """Copies a run's best policy (RUN/best/) into a folder of its own, such as assets/policies/NAME:
-    model.zip (the policy alone), config.yaml, and the run's episodes.csv and eval.csv up to the
-    policy's samples, so that `gaitlab plot` shows how it was reached. Returns the new folder.
+    model.zip (the policy alone), config.yaml, the evaluation that chose it (evaluation.json) and the
+    run's episodes.csv and eval.csv up to the policy's samples, so that `gaitlab plot` shows how it
+    was reached. Returns the new folder.
 
     Raises:
-        RunFolderError: no such run, a run without best/, or a target that exists.
+        RunFolderError: no such run, a run without best/, a target that exists or cannot be written.
     """
     source = open_run(run)
     best = RunPaths(source.best)
     if not best.model.is_file() or not best.config.is_file():
         raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
-    shipped = RunPaths(Path(target))
-    if shipped.root.exists():
-        raise RunFolderError(f"{shipped.root} exists already; remove it or choose another folder")
+    target = Path(target)
+    if target.exists():
+        raise RunFolderError(f"{target} exists already; remove it or choose another folder")
     timesteps = _load_file(best.model, "cpu")[1].timesteps
-    shipped.root.mkdir(parents=True)
-    for source_file, shipped_file in ((best.model, shipped.model), (best.config, shipped.config),
-                                      (source.episodes, shipped.episodes), (source.evaluations, shipped.evaluations)):
-        if source_file.is_file():
-            write_atomic(shipped_file, source_file.read_bytes())
-    truncate_csv(shipped.episodes, "timesteps", timesteps)
-    truncate_csv(shipped.evaluations, "timesteps", timesteps)
-    return shipped
+    if timesteps is None:
+        raise RunFolderError(f"{best.model}: a policy file without its samples; not one that training kept")
+    shipped = RunPaths(target.with_name(f".{target.name}.partial"))
+    try:  # written beside, then renamed: a copy cut short never looks like a shipped policy
+        shutil.rmtree(shipped.root, ignore_errors=True)
+        shipped.root.mkdir(parents=True)
+        for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):
+            if (best.root / name).is_file():
+                shutil.copy(best.root / name, shipped.root / name)
+        for log, column in ((source.episodes, "timesteps"), (source.evaluations, "timesteps")):
+            if log.is_file():
+                shutil.copy(log, shipped.root / log.name)
+                truncate_csv(shipped.root / log.name, column, timesteps)
+        shipped.root.rename(target)
+    except OSError as error:
+        shutil.rmtree(shipped.root, ignore_errors=True)
+        raise RunFolderError(f"{target}: could not write it ({first_line(error)})") from None
+    return RunPaths(target)
 
 
 def _load_file(path: Path, device: str) -> tuple[ActorCriticPolicy, PolicySource]:

@@ -29,6 +29,6 @@ def reference_heights(time: np.ndarray | float, style: StyleConfig, phase_offset
     return foot_height_targets(phase(time, style.period, phase_offset), style)
 
 
-def double_support_fraction(style: StyleConfig) -> float:
-    """Share of a period with both references at zero: 4*asin(dh/h) / (2*pi)."""
-    return 4.0 * np.arcsin(style.double_support_ratio) / (2.0 * np.pi)
+def double_support_fraction(double_support_ratio: np.ndarray | float) -> np.ndarray | float:
+    """Share of a period with both references at zero, for a double-support ratio dh/h: 4*asin(dh/h) / (2*pi)."""
+    return 4.0 * np.arcsin(double_support_ratio) / (2.0 * np.pi)

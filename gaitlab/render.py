@@ -82,9 +82,6 @@ def parse_at(text: str) -> tuple[float, list[str]]:
     keys = [o for o in overrides.split(",") if o]
     if not (math.isfinite(time) and time >= 0) or not keys or any("=" not in o for o in keys):
         raise GaitlabError(f"--at {text!r}: write SECONDS:KEY=VALUE[,KEY=VALUE...], e.g. 6:style.clearance=0.2")
-    allowed = {f"style.{key}" for key in STYLE_KEYS} | {f"command.{key}" for key in COMMAND_KEYS}
-    if any(o.split("=", 1)[0] not in allowed for o in keys):
-        raise GaitlabError(f"--at {text!r}: only {', '.join(sorted(allowed))} can change during an episode")
     return time, keys
 
 
@@ -147,14 +144,21 @@ def _switches(config_path: Path, cfg, overrides: list[str], schedule) -> list[tu
     if schedule and cfg.task.resample_every:
         raise GaitlabError("--at and task.resample_every both change the style during an episode; "
                            "set task.resample_every=null to follow the schedule")
+    allowed = {f"style.{key}" for key in STYLE_KEYS} | {f"command.{key}" for key in COMMAND_KEYS}
+    duration = cfg.task.episode_steps * cfg.sim.control_period
     switches, named = [], []
     for time, keys in sorted(schedule, key=lambda entry: entry[0]):
+        where = f"--at {time:g}:{','.join(keys)}"
+        if any(override_key(o) not in allowed for o in keys):
+            raise GaitlabError(f"{where}: only {', '.join(sorted(allowed))} can change during an episode")
+        if time >= duration:
+            raise GaitlabError(f"{where}: the episode ends at {duration:g} s (task.episode_steps); switch earlier")
         named += keys
         at = config_module.load(config_path, [*overrides, *named], allow_groups=True)
         values = {key: getattr(getattr(at, key.split(".")[0]), key.split(".")[1])
                   for key in dict.fromkeys(override_key(o) for o in keys)}
         if any(is_range(value) for value in values.values()):
-            raise GaitlabError(f"--at {time:g}:{','.join(keys)}: a switch sets numbers, not ranges")
+            raise GaitlabError(f"{where}: a switch sets numbers, not ranges")
         switches.append((time, values))
     return switches
 

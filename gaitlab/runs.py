@@ -33,6 +33,7 @@ STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep) and holds its 
 # The files of an evaluation folder (RUN/eval by default), written by gaitlab.evaluate.
 EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG = "steps.parquet", "metrics.json", "eval_config.yaml"
 EVAL_GRID, EVAL_GRID_SOURCE = "grid.csv", "grid.json"  # gaitlab eval --grid: the table, and what it evaluated
+BEST_EVALUATION = "evaluation.json"  # beside best/'s model.zip and config.yaml: the evaluation that chose it
 
 
 @dataclass(frozen=True)

@@ -186,8 +186,8 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
 
 def write_summary(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
     """summary.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
-    rows = [_summary_row(Path(folder) / job.name, job, study_plan.configs[job.name].train.total_timesteps,
-                         errors.get(job.name)) for job in study_plan.jobs]
+    rows = [_summary_row(Path(folder) / job.name, job, _budget(study_plan.configs[job.name]), errors.get(job.name))
+            for job in study_plan.jobs]
     summary = pd.DataFrame(rows, columns=STUDY_SUMMARY_COLUMNS)
     write_atomic(Path(folder) / SUMMARY_FILE, summary.to_csv(index=False))
     return summary
@@ -244,6 +244,12 @@ def _summary_row(root: Path, job: Job, budget: int, error: Optional[str]) -> dic
             "wall_s": round(float(status.get("wall_s", math.nan)), 1), "error": error or status.get("error", "")}
 
 
+def _budget(cfg: Config) -> int:
+    """The samples a job trains: train.total_timesteps, rounded up to whole rollouts as SB3 trains them."""
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    return math.ceil(cfg.train.total_timesteps / rollout) * rollout
+
+
 def _final_means(run: RunPaths, budget: int) -> dict[str, float]:
     """Means of the last RECENT_EPISODES episodes within the study's budget of samples (a reused run
     may have trained on past it); NaN without episodes."""
@@ -251,8 +257,9 @@ def _final_means(run: RunPaths, budget: int) -> dict[str, float]:
         episodes = read_csv(run.episodes) if run.episodes.is_file() else pd.DataFrame()
     except RunFolderError:  # an unreadable log leaves its figures empty, not the summary unwritten
         episodes = pd.DataFrame()
-    if "timesteps" in episodes:
-        episodes = episodes[episodes["timesteps"] <= budget].tail(RECENT_EPISODES)
+    if len(episodes):
+        episodes = episodes[episodes["timesteps"] <= budget]
+    episodes = episodes.tail(RECENT_EPISODES)
     return {column: float(episodes[column].mean()) if column in episodes else math.nan for column in FINAL_COLUMNS}
 
 

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from gaitlab import conditioning, config, metrics, render, reward
 from gaitlab.cli import app
-from gaitlab.config import compose
+from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
@@ -214,11 +214,31 @@ def test_render_schedule_entries_parse(text, parsed):
     assert render.parse_at(text) == parsed
 
 
-@pytest.mark.parametrize("text", ["style.clearance=0.2", "six:style.clearance=0.2", "6:", "6:train.seed=1",
-                                  "6:style.observed=false", "6:style.clearance"])
-def test_bad_render_schedule_entries_are_refused(text):
+@pytest.mark.parametrize("text", ["style.clearance=0.2", "six:style.clearance=0.2", "6:", "6:style.clearance"])
+def test_badly_written_render_schedule_entries_are_refused(text):
     with pytest.raises(GaitlabError, match="--at"):
         render.parse_at(text)
+
+
+def test_render_switches_add_up_and_are_checked_before_rendering(tmp_path):
+    path = tmp_path / "config.yaml"
+    save(compose(["style=range", "command=range"]), path)
+    cfg = load(path)
+    schedule = [(9.0, ["command.vx=0.3"]), (3.0, ["style.clearance=0.2", "style.period=0.72"]),
+                (6.0, ["style.clearance=0.1"])]
+    switches = render._switches(path, cfg, [], schedule)
+    assert [time for time, _ in switches] == [3.0, 6.0, 9.0]
+    assert switches[1][1] == {"style.clearance": 0.1}
+    assert switches[2][1] == {"command.vx": 0.3}
+    for bad, message in (((3.0, ["train.seed=1"]), "only command.vx"),
+                         ((3.0, ["style.observed=false"]), "only command.vx"),
+                         ((18.0, ["style.period=0.8"]), "the episode ends at 18 s"),
+                         ((3.0, ["style.clearance=[0.1,0.2]"]), "numbers, not ranges"),
+                         ((3.0, ["style.clearance=0.5"]), "outside the range")):
+        with pytest.raises(GaitlabError, match=message):
+            render._switches(path, cfg, [], [bad])
+    with pytest.raises(GaitlabError, match="task.resample_every"):
+        render._switches(path, load(path, ["task.resample_every=100"]), [], schedule)
 
 
 def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):

@@ -83,24 +83,26 @@ def test_walking_trace_gives_the_gait_it_was_built_with():
 
 def test_foot_speeds_are_the_fastest_rise_and_fall_of_each_swing_and_the_fall_at_touch_down():
     trace = walking_trace(periods=3)
-    velocity = np.zeros_like(trace["height"])
-    for foot, (swing, rise) in enumerate(((LEFT_SWING, 1.0), (RIGHT_SWING, 2.0))):
-        for start in range(STANDING_STEPS, len(velocity), PERIOD_STEPS):
+    velocity = np.full_like(trace["height"], 9.0)  # in stance (and standing): not part of any swing
+    left_rises, right_rise = iter([1.0, 2.0, 3.0]), 4.0
+    for start in range(STANDING_STEPS, len(velocity), PERIOD_STEPS):
+        for foot, (swing, rise) in enumerate(((LEFT_SWING, next(left_rises)), (RIGHT_SWING, right_rise))):
             steps = [start + k for k in swing]
             velocity[steps[:5], foot] = [0.5 * rise, rise, 0.5 * rise, 0.2, 0.0]  # up to the peak
             velocity[steps[5:], foot] = [-0.1, -0.3, -1.5 * rise, -0.4, -0.25 * rise]  # down, then landing
-    lift, drop = metrics.peak_foot_speeds(velocity, trace["contact"], trace["height"])
-    assert lift == pytest.approx(1.5)  # left swings rise at 1.0 m/s at most, right ones at 2.0
-    assert drop == pytest.approx(2.25)
-    assert metrics.landing_speed(velocity, trace["contact"], trace["height"]) == pytest.approx(0.375)
-    no_swing = np.ones((10, 2), dtype=bool)
-    assert math.isnan(metrics.landing_speed(np.zeros((10, 2)), no_swing, np.zeros((10, 2))))
+    args = (velocity, trace["contact"], trace["height"])
+    assert metrics.peak_lift_speed(*args) == pytest.approx(np.mean([1.0, 2.0, 3.0, 4.0, 4.0, 4.0]))
+    assert metrics.peak_drop_speed(*args) == pytest.approx(1.5 * np.mean([1.0, 2.0, 3.0, 4.0, 4.0, 4.0]))
+    assert metrics.landing_speed(*args) == pytest.approx(0.25 * np.mean([1.0, 2.0, 3.0, 4.0, 4.0, 4.0]))
+    standing = (np.zeros((10, 2)), np.ones((10, 2), dtype=bool), np.zeros((10, 2)))
+    for speed in (metrics.peak_lift_speed, metrics.peak_drop_speed, metrics.landing_speed):
+        assert math.isnan(speed(*standing))
 
 
-def test_pelvis_height_is_the_mean_after_the_warm_up():
+def test_mean_pelvis_height_is_over_the_steps_after_the_warm_up():
     time = DT * np.arange(1, 101)
     height = np.where(time > metrics.WARMUP_S, 0.9, 1.0)
-    assert metrics.pelvis_height(height, time) == pytest.approx(0.9)
+    assert metrics.mean_pelvis_height(height, time) == pytest.approx(0.9)
 
 
 def test_velocity_error_is_the_mean_norm_after_the_warm_up():

@@ -72,6 +72,25 @@ def test_plot_of_a_study_groups_seeds_and_names_what_differs(tiny_study, tmp_pat
     assert len(fig.axes) == 3  # (a), (b) and height against vertical velocity
 
 
+def test_foot_heights_show_two_strides_of_the_longest_period_on_one_height_scale_in_rows_of_four():
+    time = 0.03 * np.arange(1, 301)
+
+    def episode(period, peak):
+        height = np.maximum(0.0, peak * np.sin(2 * np.pi * time / period))
+        return pd.DataFrame({"t": time, "h_ref_left": height, "h_ref_right": height, "h_foot_left": height,
+                             "h_foot_right": height, "v_foot_left": 0.0, "style_period": period})
+
+    episodes = {f"style {k}": episode(period, 0.1 + 0.02 * k) for k, period in enumerate((0.72, 0.84, 0.96, 0.84, 0.84))}
+    fig = plots.foot_heights_figure(episodes, "t")
+    visible = [ax for ax in fig.axes if ax.axison]
+    assert len(fig.axes) == 8 and len(visible) == 6  # 5 styles and the phase panel in 2 rows of 4
+    heights = visible[:5]
+    assert len({ax.get_ylim() for ax in heights}) == 1  # one height scale
+    for ax in heights:
+        shown = ax.lines[0].get_xdata()
+        assert shown[0] > 2.0 and shown[-1] - shown[0] == pytest.approx(2 * 0.96, abs=0.031)
+
+
 def test_a_folder_of_a_study_and_loose_runs_plots_each_set(tiny_study, tiny_run, tmp_path, capsys):
     folder = tmp_path / "runs"  # holds tiny_run already
     shutil.move(tiny_study, folder / tiny_study.name)

@@ -43,7 +43,7 @@ def test_double_support_fraction_matches_a_sampled_curve(ratio):
     heights = reference.reference_heights(t, style)
     both_down = np.mean((heights == 0).all(axis=1))
     assert both_down == pytest.approx(4 * math.asin(ratio) / (2 * math.pi), abs=1e-4)
-    assert reference.double_support_fraction(style) == pytest.approx(4 * math.asin(ratio) / (2 * math.pi))
+    assert reference.double_support_fraction(style.double_support_ratio) == pytest.approx(4 * math.asin(ratio) / (2 * math.pi))
 
 
 def test_vectorised_equals_scalar_loop():

@@ -11,21 +11,25 @@ from gaitlab import policies
 from gaitlab.evaluate import evaluate
 
 SHIPPED = sorted(path.parent for path in (Path(__file__).resolve().parents[1] / "assets" / "policies").glob("*/model.zip"))
-STEPS = 167  # 5 s: six strides of 0.84 s after the metrics' warm-up
+STEPS = 167  # 5 s: about 3.6 periods of 0.84 s after the metrics' 2 s warm-up
+# A policy trained on ranges (style=range command=range) is tested at the paper's style and command.
+PAPER_POINT = ("style.clearance=0.12", "style.double_support_ratio=0.2", "style.period=0.84",
+               "command.vx=0.6", "command.vy=0.0")
 
 
-def test_the_policies_are_shipped():
+def test_paper_forward_is_shipped():
     assert "paper-forward" in {policy.name for policy in SHIPPED}
 
 
 @pytest.mark.parametrize("policy", SHIPPED, ids=[policy.name for policy in SHIPPED])
 def test_a_shipped_policy_walks_for_five_seconds_in_its_style_at_its_command(policy, tmp_path):
-    style = config_module.load(policy / "config.yaml").style
-    result = evaluate(policy, episodes=2, overrides=[f"task.episode_steps={STEPS}"], out=tmp_path)["mean"]
+    cfg = config_module.load(policy / "config.yaml")
+    point = list(PAPER_POINT) if config_module.ranged(cfg.style) or config_module.ranged(cfg.command) else []
+    result = evaluate(policy, episodes=2, overrides=[f"task.episode_steps={STEPS}", *point], out=tmp_path)["mean"]
     assert result["survival_steps"] == STEPS  # no fall and no tracking termination
     assert result["period_velocity_error"] < 0.1
-    assert result["clearance"] == pytest.approx(style.clearance, abs=0.02)
-    assert result["stride_period"] == pytest.approx(style.period, rel=0.05)
+    assert result["clearance"] == pytest.approx(result["clearance_target"], abs=0.02)
+    assert result["stride_period"] == pytest.approx(result["stride_period_target"], rel=0.05)
 
 
 @pytest.mark.parametrize("policy", SHIPPED, ids=[policy.name for policy in SHIPPED])

@@ -21,7 +21,7 @@ def test_evaluations_are_logged_every_eval_every_samples_and_at_the_end(tmp_path
     assert (rows.survival_min <= rows.survival_steps).all() and not rows.walks.any()
     assert (rows.eval_s > 0).all() and rows.wall_s.is_monotonic_increasing
     # before any walk, the best is the longest mean survival
-    kept = json.loads((run.best / callbacks.BEST_EVALUATION).read_text())
+    kept = json.loads((run.best / runs.BEST_EVALUATION).read_text())
     assert kept["evaluation"]["survival_steps"] == rows.survival_steps.max()
     assert kept["evaluation"]["timesteps"] == rows.timesteps[rows.survival_steps.idxmax()]
     policy, source = policies.load(run.best)
