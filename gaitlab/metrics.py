@@ -35,6 +35,7 @@ METRIC_KEYS = (
     "stride_period",
     "stride_period_target",
     "imitation_rmse",
+    "final_path_error",
     "mean_pelvis_height",
     "peak_lift_speed",
     "peak_drop_speed",
@@ -200,6 +201,22 @@ def period_velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.nd
     return _mean(np.linalg.norm(per_period, axis=1))
 
 
+def final_path_error(position: np.ndarray, command: np.ndarray, time: np.ndarray) -> float:
+    """Distance (m) at the episode's last step between the pelvis and the commanded path (eq. 9), the
+    command integrated from the origin: the tracking error that added up, though no x-y position is
+    observed (claim 2, Fig. 6). NaN for no steps or a command that changed during the episode.
+
+    Args:
+        position: (n, 2) pelvis [x, y] (m, world frame; the episode starts at the origin).
+        command: (n, 2) commanded [vx, vy] (m/s).
+        time: (n,) time of each step (s) since the episode began.
+    """
+    position, command, time = np.asarray(position), np.asarray(command), np.asarray(time)
+    if not len(time) or not np.all(command == command[0]):
+        return math.nan
+    return float(np.linalg.norm(position[-1] - command[0] * time[-1]))
+
+
 def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
     """sqrt(mean((h_foot - h_ref)^2)) (m) over all steps and both feet; NaN for no steps."""
     error = np.asarray(height) - np.asarray(target)
@@ -255,6 +272,8 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
+        "final_path_error": final_path_error(episode[["pelvis_x", "pelvis_y"]].to_numpy(),
+                                             episode[["command_vx", "command_vy"]].to_numpy(), time),
         "mean_pelvis_height": mean_pelvis_height(episode["pelvis_z"].to_numpy(), time),
         "peak_lift_speed": peak_lift_speed(foot_velocity, contact, height),
         "peak_drop_speed": peak_drop_speed(foot_velocity, contact, height),

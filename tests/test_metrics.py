@@ -105,6 +105,16 @@ def test_mean_pelvis_height_is_over_the_steps_after_the_warm_up():
     assert metrics.mean_pelvis_height(height, time) == pytest.approx(0.9)
 
 
+def test_final_path_error_is_the_distance_from_the_integrated_command_at_the_end():
+    time = DT * np.arange(1, 101)
+    command = np.tile([0.6, -0.2], (100, 1))
+    drifting = command * time[:, None] + np.outer(time / time[-1], [0.3, 0.4])  # 0.5 m off by the end
+    assert metrics.final_path_error(drifting, command, time) == pytest.approx(0.5)
+    switched = command.copy()
+    switched[50:] = [0.3, 0.0]
+    assert math.isnan(metrics.final_path_error(drifting, switched, time))
+
+
 def test_velocity_error_is_the_mean_norm_after_the_warm_up():
     time = DT * np.arange(1, 201)
     command = np.array([0.6, 0.0])
