@@ -84,7 +84,7 @@ task:
   penalize_vertical_velocity: false
   resample_every: null
 train:
-  total_timesteps: 8000000
+  total_timesteps: 3145728
   seed: 0
   n_envs: 16
   threads: 1
@@ -92,7 +92,7 @@ train:
   checkpoint_every: 204800
   eval_every: 262144
   eval_episodes_during: 5
-  stop_after_walking: 4
+  stop_after_walking: null
   eval_episodes: 10
   device: cpu
 run:
