@@ -34,6 +34,8 @@ FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
 FOOT_STRIDES = 2  # strides of the longest period shown in every foot-height panel, after the warm-up
 FOOT_PANELS_PER_ROW = 4
+PANEL_TITLE_WIDTH = 48  # characters per line of a panel's title
+SHIPPED = "policy"  # the state of a folder with a model but no run status: a shipped policy
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
 GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
 SUCCESS_SURVIVAL_STEPS = metrics.SUCCESS_SURVIVAL_STEPS
@@ -357,7 +359,7 @@ def foot_heights_figure(
         for side, color in zip(metrics.SIDES, (LEFT, RIGHT)):
             ax.plot(steps["t"], steps[f"h_ref_{side}"], color=color, ls="--", lw=1, label=f"{side} reference")
             ax.plot(steps["t"], steps[f"h_foot_{side}"], color=color, label=f"{side} foot")
-        ax.set_title(f"({letter}) {label}", fontsize="medium")
+        ax.set_title(textwrap.fill(f"({letter}) {label}", PANEL_TITLE_WIDTH), fontsize="medium")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("foot height (m)")
         ax.grid(alpha=0.3)
@@ -457,13 +459,16 @@ def comparisons(runs: Sequence[RunData]) -> list[Comparison]:
     `gaitlab.config.experiment` leaves out (the seed above all). A label names what differs
     between the comparisons: a config group's option (e.g. ``clearance_0.20``) stands for that group's values where it
     settles them; any other difference shows as ``key=value``; when nothing differs, the label is
-    ``<style>, <command>, <ablation>``.
+    ``<style>, <command>, <ablation>``. Shipped policies are labelled by their folders' names.
     """
     groups: dict[tuple, list[RunData]] = {}
     for run in runs:
         groups.setdefault(_experiment_key(run.config), []).append(run)
     members = list(groups.values())
     labels = comparison_labels([group[0].config for group in members])
+    # A shipped policy (assets/policies/NAME) is known by its folder's name.
+    labels = [", ".join(run.paths.root.name for run in group) if all(run.state == SHIPPED for run in group) else label
+              for label, group in zip(labels, members)]
     return sorted((Comparison(label, sorted(group, key=lambda r: r.seed)) for label, group in zip(labels, members)),
                   key=lambda comparison: comparison.label)
 
@@ -691,7 +696,7 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     status = read_status(paths)
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
     # A shipped policy (assets/policies/NAME) has a model but no status of a run in progress.
-    state = str(status.get("state", "policy" if paths.model.is_file() else ""))
+    state = str(status.get("state", SHIPPED if paths.model.is_file() else ""))
     return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations, grid)
 
 

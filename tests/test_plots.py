@@ -203,3 +203,11 @@ def test_a_policy_folder_without_status_counts_its_samples_from_its_episodes(tin
     summary = pd.read_csv(tmp_path / "out" / "summary.csv")
     assert summary.samples[0] == pd.read_csv(run.episodes).timesteps.max()
     assert summary.state[0] == "policy"
+
+
+def test_shipped_policies_are_labelled_by_their_folders(trained_run, tmp_path):
+    policies = tmp_path / "policies"
+    for name, overrides in (("slow-steps", ["style.period=0.96"]), ("high-steps", ["style.clearance=0.2", "ppo.learning_rate=5e-5"])):
+        RunPaths(_variant(trained_run, policies / name, overrides)).status.unlink()
+    runs = [plots.load_run(paths) for paths in plots.find_runs(policies)]
+    assert [group.label for group in plots.comparisons(runs)] == ["high-steps", "slow-steps"]
