@@ -25,7 +25,8 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.errors import ConfigError, RunFolderError, first_line
-from gaitlab.runs import BEST_EVALUATION, RunPaths, checkpoints, open_run, truncate_csv, write_atomic
+from gaitlab.runs import (BEST_EVALUATION, RunPaths, checkpoints, folder_written_beside, open_run, truncate_csv,
+                          write_atomic)
 
 MODEL_FILE = "model.zip"
 _NO_SCHEDULE = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
@@ -116,21 +117,14 @@ def ship(run: Path | str, target: Path | str) -> RunPaths:
     timesteps = _load_file(best.model, "cpu")[1].timesteps
     if timesteps is None:
         raise RunFolderError(f"{best.model}: a policy file without its samples; not one that training kept")
-    shipped = RunPaths(target.with_name(f".{target.name}.partial"))
-    try:  # written beside, then renamed: a copy cut short never looks like a shipped policy
-        shutil.rmtree(shipped.root, ignore_errors=True)
-        shipped.root.mkdir(parents=True)
+    with folder_written_beside(target) as partial:
         for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):
             if (best.root / name).is_file():
-                shutil.copy(best.root / name, shipped.root / name)
+                shutil.copy(best.root / name, partial / name)
         for log, column in ((source.episodes, "timesteps"), (source.evaluations, "timesteps")):
             if log.is_file():
-                shutil.copy(log, shipped.root / log.name)
-                truncate_csv(shipped.root / log.name, column, timesteps)
-        shipped.root.rename(target)
-    except OSError as error:
-        shutil.rmtree(shipped.root, ignore_errors=True)
-        raise RunFolderError(f"{target}: could not write it ({first_line(error)})") from None
+                shutil.copy(log, partial / log.name)
+                truncate_csv(partial / log.name, column, timesteps)
     return RunPaths(target)
 
 

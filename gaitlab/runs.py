@@ -9,18 +9,20 @@ from __future__ import annotations
 import io
 import json
 import os
+import shutil
 import socket
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 import pandas as pd
 
-from gaitlab.errors import RunFolderError
+from gaitlab.errors import RunFolderError, first_line
 
 RUNNING, COMPLETED, FAILED, INTERRUPTED = "running", "completed", "failed", "interrupted"
 TRANSIENT_STATUS = ("signal", "error", "stopped")  # describe one state only
@@ -192,6 +194,26 @@ def write_atomic(path: Path, content: str | bytes) -> None:
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@contextmanager
+def folder_written_beside(target: Path) -> Iterator[Path]:
+    """Yields a hidden folder beside `target` to fill, renamed to `target` when the block ends: a copy
+    cut short never looks like a finished folder. On an error the partial folder is removed, and an
+    OSError becomes a one-line RunFolderError."""
+    target = Path(target)
+    partial = target.with_name(f".{target.name}.partial")
+    shutil.rmtree(partial, ignore_errors=True)
+    try:
+        partial.mkdir(parents=True)
+        yield partial
+        partial.rename(target)
+    except OSError as error:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise RunFolderError(f"{target}: could not write it ({first_line(error)})") from None
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
         raise
 
 

@@ -23,11 +23,11 @@ import yaml
 
 from gaitlab import config as config_module
 from gaitlab.config import Config, override_key
-from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
+from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions, launch
 from gaitlab.progress import RECENT_EPISODES
-from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line, open_run,
-                          read_csv, read_history, read_status, write_atomic)
+from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line,
+                          folder_written_beside, open_run, read_csv, read_history, read_status, write_atomic)
 from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, parse_request
 
 SUMMARY_FILE = "summary.csv"
@@ -114,16 +114,13 @@ def import_reused(folder: Path, reused: dict[str, Path]) -> None:
                 continue  # imported by an earlier start of this study
             raise RunFolderError(f"reuse={source}: {target} exists already and is another run")
         keep = {path.name for _, path in checkpoints(RunPaths(source))[-1:]}
-        partial = folder / f".{name}.importing"
-        try:  # copied beside, then renamed: a copy cut short never looks like the job's run
-            shutil.rmtree(partial, ignore_errors=True)
-            shutil.copytree(source, partial, ignore=lambda where, names: [
-                n for n in names if Path(where).name == "checkpoints" and n not in keep])
+
+        def older_checkpoints(where: str, names: list[str]) -> list[str]:
+            return [n for n in names if Path(where).name == "checkpoints" and n not in keep]
+
+        with folder_written_beside(target) as partial:
+            shutil.copytree(source, partial, ignore=older_checkpoints, dirs_exist_ok=True)
             append_history(RunPaths(partial), "import", imported_from=str(Path(source).resolve()))
-            partial.rename(target)
-        except OSError as error:
-            shutil.rmtree(partial, ignore_errors=True)
-            raise RunFolderError(f"reuse={source}: could not copy it into {folder} ({first_line(error)})") from None
         print(f"gaitlab: {name}: reused {source}", file=sys.stderr, flush=True)
 
 
