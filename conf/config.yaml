@@ -18,6 +18,8 @@ task:
   truncate_target: false       # true: the authors' integer-truncated target (a bug that loosens eq. 9)
   penalize_vertical_velocity: false  # true: the authors' code adds v_z^2 to the velocity error (eq. 5)
   resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode
+  stepping_pose: 0.0           # rad: each hip pitch spread by this at reset, the foot that swings first behind
+                               # (Sec. IV-A's stepping pose, not in the authors' code); 0 = the standing pose
 
 train:
   total_timesteps: 5000000     # the recipe first walked at 2.1-2.4 M samples in 3 seeds (docs/results.md); the authors': 4e7

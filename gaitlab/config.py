@@ -167,6 +167,7 @@ class TaskConfig:
     truncate_target: bool = MISSING
     penalize_vertical_velocity: bool = MISSING
     resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode
+    stepping_pose: float = 0.0  # rad of hip pitch each leg is spread at reset, the next swing foot behind; 0: standing
 
 
 @dataclass
@@ -396,6 +397,8 @@ def validate(cfg: Config) -> None:
     )
     _require(cfg.task.resample_every is None or cfg.task.resample_every > 0, "task.resample_every",
              cfg.task.resample_every, "must be a positive number of control steps, or null for once per episode")
+    _require(0 <= cfg.task.stepping_pose <= 0.4, "task.stepping_pose", cfg.task.stepping_pose,
+             "must be in [0, 0.4] rad of hip pitch (0: the standing pose)")
     for key in ("total_timesteps", "n_envs", "checkpoint_every"):
         value = getattr(cfg.train, key)
         _require(value > 0, f"train.{key}", value, "must be a positive integer")

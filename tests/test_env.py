@@ -57,6 +57,33 @@ def test_reset_starts_standing_still_with_phase_zero_or_pi(env):
     assert offsets == {0.0, math.pi}
 
 
+def test_stepping_pose_puts_the_first_swing_foot_behind_on_the_ground(cfg, model):
+    env = CassieSineEnv(compose(["sim=paper", "task.stepping_pose=0.15"]), model=model)
+    standing = CassieSineEnv(cfg, model=model)
+    standing.reset(seed=0)
+    standing_feet = standing.data.xpos[standing.layout.foot_bodies].copy()
+    phases = set()
+    for seed in range(8):
+        obs, info = env.reset(seed=seed)
+        phases.add(info["phase"])
+        feet = env.data.xpos[env.layout.foot_bodies]
+        # phi0 = 0: the left reference rises first, so the left foot stands behind; pi: the right.
+        behind, front = (0, 1) if info["phase"] == 0.0 else (1, 0)
+        spread = feet[front, 0] - feet[behind, 0]
+        assert 0.2 < spread < 0.3  # m: 0.15 rad of hip pitch each way on a ~0.9 m leg
+        assert feet[behind, 0] < standing_feet[behind, 0] < feet[front, 0]
+        np.testing.assert_allclose(feet[:, 1], standing_feet[:, 1], atol=1e-3)  # a sagittal split only
+        hip_pitch = env.data.qpos[env.layout.hip_pitch_qpos] - standing.data.qpos[standing.layout.hip_pitch_qpos]
+        np.testing.assert_allclose(hip_pitch[[behind, front]], [-0.15, 0.15])
+        np.testing.assert_allclose(obs[19:25], 0.0)
+        # The foot behind (tilted toe down) stands on the ground; the front one lands in two control steps.
+        assert env.foot_contacts()[behind]
+        for _ in range(2):
+            env.step(np.zeros(10))
+        assert env.foot_contacts().all()
+    assert phases == {0.0, math.pi}
+
+
 def test_one_step_is_0_03_s_of_2_khz_physics(env):
     assert env.model.opt.timestep == 0.0005
     assert env.substeps == 60

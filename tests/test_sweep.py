@@ -50,8 +50,9 @@ def test_study_overrides_come_first_and_seeds_default_to_the_studys():
 
 
 def test_every_shipped_study_composes():
-    assert studies.available_studies() == ["ablation=imitation", "ablation=normalization", "command=paper",
-                                           "recipe=screen", "style=clearance", "style=double_support", "style=period"]
+    assert studies.available_studies() == ["ablation=imitation", "ablation=normalization", "ablation=stepping_pose",
+                                           "command=paper", "recipe=screen", "style=clearance", "style=double_support",
+                                           "style=period"]
     for spec in studies.available_studies():
         study = studies.load_study(spec)
         assert study.description

@@ -58,6 +58,9 @@ class CassieSineEnv(gym.Env):
         self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
         self.data = mujoco.MjData(self.model)
         self.layout = CassieLayout.of(self.model)
+        # Reset poses for phi0 = 0 and pi: the foot that swings first (the left at 0) stands behind.
+        self._reset_qpos = tuple(self.layout.stepping_qpos(self.model, cfg.task.stepping_pose, left_behind)
+                                 for left_behind in (True, False))
         self.render_mode = render_mode
         self.substeps = cfg.sim.substeps
         self.control_period = cfg.sim.control_period
@@ -161,11 +164,12 @@ class CassieSineEnv(gym.Env):
         """`reset` that writes the observation into `obs` (no allocation for vector envs)."""
         super().reset(seed=seed)
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:] = self.layout.home_qpos
+        # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
+        right_first = int(self.np_random.integers(2))
+        self.data.qpos[:] = self._reset_qpos[right_first]
         self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets
         mujoco.mj_forward(self.model, self.data)
-        # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
-        phase_offset = math.pi * int(self.np_random.integers(2))
+        phase_offset = math.pi * right_first
         self._draw_task()
         self._begin_episode(phase_offset)
         self._observe(obs)

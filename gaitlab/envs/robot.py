@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -124,6 +125,7 @@ class CassieLayout:
     motor_actuators: np.ndarray  # actuator ids in action order
     foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
     home_qpos: np.ndarray
+    hip_pitch_qpos: np.ndarray  # [left, right]
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> "CassieLayout":
@@ -151,7 +153,33 @@ class CassieLayout:
             motor_actuators=np.array([model.actuator(name).id for name in constants.MOTORS]),
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
             home_qpos=home,
+            hip_pitch_qpos=np.array([model.joint(f"{side}-hip-pitch").qposadr[0] for side in constants.SIDES]),
         )
+
+    def stepping_qpos(self, model: mujoco.MjModel, spread: float, left_behind: bool) -> np.ndarray:
+        """The standing pose with one leg `spread` rad of hip pitch behind and the other as far in front,
+        set so that the lower foot stands where the standing pose's do (the other, tilted heel down
+        with its leg, lands within two control steps)."""
+        qpos = self.home_qpos.copy()
+        sign = np.array([-1.0, 1.0]) if left_behind else np.array([1.0, -1.0])
+        qpos[self.hip_pitch_qpos] += sign * spread
+        qpos[self.root_qpos.start + 2] -= _lowest_foot(model, qpos, self) - _lowest_foot(model, self.home_qpos, self)
+        return qpos
+
+
+def _lowest_foot(model: mujoco.MjModel, qpos: np.ndarray, layout: CassieLayout) -> float:
+    """Distance (m) from the ground to the nearer foot at `qpos`, by MuJoCo's own collision test
+    (so it holds for any foot geometry): a copy of the model whose feet see contacts 1 m away."""
+    probe = copy.copy(model)
+    feet = sorted(layout.foot_geoms[0] | layout.foot_geoms[1])
+    probe.geom_margin[feet] = 1.0
+    data = mujoco.MjData(probe)
+    data.qpos[:] = qpos
+    mujoco.mj_fwdPosition(probe, data)
+    contacts = data.contact[: data.ncon]
+    ground = probe.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+    touching = [c.dist for c in contacts if (c.geom1 in feet and ground[c.geom2]) or (c.geom2 in feet and ground[c.geom1])]
+    return float(min(touching))
 
 
 def instability_count(data: mujoco.MjData) -> int:
