@@ -784,6 +784,20 @@ def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:
     return styles
 
 
+def save_snapshot_strip(snapshots: Sequence[Path], titles: Sequence[str], stem: Path) -> list[Path]:
+    """Rendered snapshots side by side, one titled panel each (gaitlab render with a schedule)."""
+    import imageio.v3 as iio
+
+    images = [iio.imread(snapshot) for snapshot in snapshots]
+    height, width = images[0].shape[:2]
+    fig = Figure(figsize=(3.2 * len(images), 3.2 * height / width + 0.5), layout="constrained")  # + titles
+    for axis, image, title in zip(fig.subplots(1, len(images), squeeze=False)[0], images, titles):
+        axis.imshow(image)
+        axis.set_axis_off()
+        axis.set_title(title, fontsize=9)
+    return _save(fig, stem)
+
+
 def _save(fig: Figure, stem: Path) -> list[Path]:
     paths = []
     for extension in FORMATS:

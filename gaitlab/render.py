@@ -20,7 +20,7 @@ import numpy as np
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import errors, metrics
+from gaitlab import errors, metrics, plots
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, is_range, override_key
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
@@ -29,6 +29,7 @@ from gaitlab.runs import open_run, write_atomic
 VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"
 MAX_SNAPSHOTS = 4
+STRIP_STEM = "styles_strip"
 
 
 def render(
@@ -42,7 +43,9 @@ def render(
 
     Writes an MP4 at the control rate (1 / 0.03 s) and PNG snapshots at the moments the left foot
     is highest: the peaks of its MAX_SNAPSHOTS highest complete swings (gaitlab.metrics.swings),
-    or the episode's highest moment when it has none. The video leaves out floor reflections and
+    or the episode's highest moment when it has none. With a schedule, one snapshot per part of
+    the episode (from the start, then from each switch) instead, and STRIP_STEM.png/.pdf: those
+    snapshots side by side, each titled with its style and command. The video leaves out floor reflections and
     shadows, which triple the cost of a software-rendered frame; the snapshots keep them.
 
     Args:
@@ -111,6 +114,15 @@ def snapshot_steps(height: np.ndarray, contact: np.ndarray, limit: int = MAX_SNA
     return sorted(sorted(peaks, key=lambda step: height[step], reverse=True)[:limit])
 
 
+def scheduled_snapshot_steps(height: np.ndarray, contact: np.ndarray, starts: Sequence[int]) -> list[int]:
+    """One snapshot step per part of a scheduled episode, the parts beginning at `starts` (steps):
+    the peak of each part's highest complete swing (its highest step without one)."""
+    height, contact = np.asarray(height), np.asarray(contact)
+    bounds = [*starts, height.size]
+    return [int(begin + step) for begin, end in zip(bounds, bounds[1:])
+            for step in snapshot_steps(height[begin:end], contact[begin:end], limit=1)]
+
+
 # --- in this process ------------------------------------------------------------------------------
 
 
@@ -131,11 +143,17 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, 
     try:
         video = folder / VIDEO_FILE
         rows, poses = _write_video(env, policy, seed, switches, renderer, video, fps=1.0 / cfg.sim.control_period)
-        snapshots = _write_snapshots(env, renderer, rows, poses, folder)
+        steps = _snapshot_steps(rows, switches)
+        snapshots = _write_snapshots(env, renderer, rows, poses, steps, folder)
     finally:
         renderer.close()
         env.close()
-    return [video, *snapshots]
+    if not switches:
+        return [video, *snapshots]
+    titles = [f"t = {rows[step]['t']:.1f} s: clearance {rows[step]['style_clearance']:.2f} m\n"
+              f"Δh/h {rows[step]['style_double_support_ratio']:.2f}, T {rows[step]['style_period']:.2f} s, "
+              f"v ({rows[step]['command_vx']:.1f}, {rows[step]['command_vy']:.1f}) m/s" for step in steps]
+    return [video, *snapshots, *plots.save_snapshot_strip(snapshots, titles, folder / STRIP_STEM)]
 
 
 def _switches(config_path: Path, cfg, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
@@ -201,16 +219,25 @@ def _write_video(env, policy, seed: int, switches, renderer, path: Path,
     return rows, poses
 
 
-def _write_snapshots(env, renderer, rows: list[dict], poses: list[np.ndarray], folder: Path) -> list[Path]:
+def _snapshot_steps(rows: list[dict], switches) -> list[int]:
+    height = np.array([row["h_foot_left"] for row in rows])
+    contact = np.array([row["contact_left"] for row in rows], dtype=bool)
+    if not switches:
+        return snapshot_steps(height, contact)
+    times = np.array([row["t"] for row in rows])
+    starts = [0, *(int(np.searchsorted(times, time)) for time, _ in switches)]
+    return scheduled_snapshot_steps(height, contact, sorted(set(starts)))
+
+
+def _write_snapshots(env, renderer, rows: list[dict], poses: list[np.ndarray], steps: list[int],
+                     folder: Path) -> list[Path]:
     import imageio.v3 as iio
     import mujoco
 
-    for stale in folder.glob(f"{SNAPSHOT_PREFIX}_*.png"):  # from an earlier rendering
+    for stale in [*folder.glob(f"{SNAPSHOT_PREFIX}_*.png"), *folder.glob(f"{STRIP_STEM}.*")]:  # from an earlier rendering
         stale.unlink()
-    height = np.array([row["h_foot_left"] for row in rows])
-    contact = np.array([row["contact_left"] for row in rows], dtype=bool)
     written = []
-    for step in snapshot_steps(height, contact):
+    for step in steps:
         env.data.qpos[:] = poses[step]
         mujoco.mj_forward(env.model, env.data)
         path = folder / f"{SNAPSHOT_PREFIX}_t{rows[step]['t']:.2f}s.png"

@@ -33,6 +33,19 @@ def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
         assert iio.imread(snapshot).shape == (cassie.FRAME_HEIGHT, cassie.FRAME_WIDTH, 3)
 
 
+@needs_gl
+def test_a_scheduled_render_has_one_snapshot_per_part_and_a_titled_strip_of_them(tiny_run):
+    files = render.render(tiny_run, overrides=["task.episode_steps=6"],
+                          schedule=[(0.09, ["style.clearance=0.2", "style.period=0.72"])])
+    video, *snapshots, strip_png, strip_pdf = files
+    assert len(snapshots) == 2 and all(s.name.startswith("left_foot_peak_t") for s in snapshots)
+    first, second = (float(s.name.removeprefix("left_foot_peak_t").removesuffix("s.png")) for s in snapshots)
+    assert first < 0.09 <= second  # one snapshot before the switch, one after
+    assert strip_png.name == "styles_strip.png" and strip_pdf.name == "styles_strip.pdf"
+    height, width, _ = iio.imread(strip_png).shape
+    assert width > 1.5 * height  # two panels side by side
+
+
 def test_cli_render_of_a_missing_run_is_one_line_with_exit_code_2():
     result = CliRunner().invoke(app, ["render", "runs/nowhere"])
     assert result.exit_code == 2
@@ -47,6 +60,16 @@ def test_snapshots_are_the_peaks_of_the_highest_complete_swings():
     assert render.snapshot_steps(height, contact, limit=5) == [2, 6, 9]
     # Without a complete swing: the highest moment of all.
     assert render.snapshot_steps(height[:2], contact[:2]) == [1]
+
+
+def test_a_scheduled_episode_has_one_snapshot_per_part():
+    #                     0    1    2    3    4    5    6    7    8    9   10   11
+    height = np.array([0.0, 0.1, 0.3, 0.2, 0.0, 0.1, 0.2, 0.0, 0.4, 0.5, 0.0, 0.9])
+    contact = np.array([1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0], dtype=bool)
+    # Parts [0, 5), [5, 8), [8, 12): the peak of each part's highest complete swing; the last part has
+    # none (8-9 is cut by the part's start, 11 by the episode's end), so its highest step.
+    assert render.scheduled_snapshot_steps(height, contact, [0, 5, 8]) == [2, 6, 11]
+    assert render.scheduled_snapshot_steps(height, contact, [0]) == [9]
 
 
 def test_osmesa_is_chosen_only_without_a_display_or_a_choice(monkeypatch):
