@@ -126,13 +126,12 @@ def evaluate_run(
         from gaitlab.runs import RunPaths
 
         if grid:
-            if overrides or checkpoint:
-                raise GaitlabError("--grid evaluates the run's own policy at its own grid points; "
-                                   "leave out overrides and --checkpoint")
+            if overrides:
+                raise GaitlabError("--grid evaluates the run's policy at its own grid points; leave out overrides")
             from gaitlab.grid import evaluate_grid
             from gaitlab.runs import EVAL_GRID
 
-            table = evaluate_grid(run, episodes or 3, out)
+            table = evaluate_grid(run, episodes or 3, out, checkpoint)
             print(f"{int(table.walks.sum())} of {len(table)} grid points walk", file=sys.stderr)
             print(Path(out or RunPaths(run).eval) / EVAL_GRID)
             return

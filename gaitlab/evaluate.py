@@ -21,7 +21,7 @@ from gaitlab.config import Config
 from gaitlab.envs.cassie import CassieSineEnv
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
+from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
 STEP_COLUMNS = (
@@ -63,9 +63,7 @@ def evaluate(
     check_episodes(episodes)
     paths = open_run(run)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
-    if checkpoint is not None and not Path(checkpoint).is_file():
-        raise RunFolderError(f"{checkpoint}: no such model file")
-    policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
+    policy, source = load_policy_of(paths, cfg, checkpoint)
     steps = rollouts(cfg, policy, range(episodes))
     result = {**metrics.summarize(steps), **provenance(source, overrides)}
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
@@ -76,6 +74,14 @@ def check_episodes(episodes: int) -> None:
     """One line for an evaluation of no episodes."""
     if episodes < 1:
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
+
+
+def load_policy_of(paths: RunPaths, cfg: Config, checkpoint: Path | str | None = None
+                   ) -> tuple[BasePolicy, policies.PolicySource]:
+    """A run's policy (model.zip, else its newest checkpoint), or the model file `checkpoint`."""
+    if checkpoint is not None and not Path(checkpoint).is_file():
+        raise RunFolderError(f"{checkpoint}: no such model file")
+    return policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
 
 
 def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:

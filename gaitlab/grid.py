@@ -50,7 +50,8 @@ def grid_points(cfg: Config) -> list[dict[str, float]]:
     return [{k: v for part in combination for k, v in part.items()} for combination in itertools.product(*axes)]
 
 
-def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None) -> pd.DataFrame:
+def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,
+                  checkpoint: Path | str | None = None) -> pd.DataFrame:
     """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
     and grid.json (which model it evaluated: path, samples, sha256; the code's version).
 
@@ -58,17 +59,18 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         run: the run folder (usually a conditioned one: `style=range`, `command=range`).
         episodes: deterministic episodes per point (reset seeds 0, 1, ...).
         out: the folder to write; RUN/eval by default.
+        checkpoint: a model file to evaluate instead of the run's own (e.g. RUN/best/model.zip).
     """
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
     from gaitlab import policies
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.envs.robot import build_model
-    from gaitlab.evaluate import check_episodes, provenance, rollouts
+    from gaitlab.evaluate import check_episodes, load_policy_of, provenance, rollouts
 
     check_episodes(episodes)
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    policy, source = policies.load(paths.root, trained.train.device)
+    policy, source = load_policy_of(paths, trained, checkpoint)
     points = grid_points(trained)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="grid points")

@@ -1,7 +1,9 @@
 """One policy, any style: ranges in the config, draws per episode, conditioning, evaluation anywhere."""
 
 import dataclasses
+import json
 import math
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -270,6 +272,14 @@ def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
     paper = grid[(grid.style_clearance == 0.12) & (grid.style_period == 0.84) & (grid.style_double_support_ratio == 0.2)
                  & (grid.command_vx == 0.6)]
     assert len(paper) == 1 and paper.clearance_target.iloc[0] == 0.12 and paper.stride_period_target.iloc[0] == 0.84
+    # Another model file of the run (e.g. its best/) on the same grid, written elsewhere.
+    other = tmp_path / "other.zip"
+    shutil.copy(run / "model.zip", other)
+    elsewhere = runner.invoke(app, ["eval", str(run), "--grid", "--episodes", "1", "--checkpoint", str(other),
+                                    "--out", str(tmp_path / "other-grid")])
+    assert elsewhere.exit_code == 0, elsewhere.output
+    assert json.loads((tmp_path / "other-grid" / "grid.json").read_text())["model"]["path"] == str(other)
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "other-grid" / "grid.csv"), grid)  # the same weights
 
     plotted = runner.invoke(app, ["plot", str(run)])
     assert plotted.exit_code == 0, plotted.output
