@@ -62,7 +62,6 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         checkpoint: a model file to evaluate instead of the run's own (e.g. RUN/best/model.zip).
     """
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
-    from gaitlab import policies
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.envs.robot import build_model
     from gaitlab.evaluate import check_episodes, load_policy_of, provenance, rollouts

@@ -30,6 +30,7 @@ VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"
 MAX_SNAPSHOTS = 4
 STRIP_STEM = "styles_strip"
+ASKED_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy")  # of a steps row
 
 
 def render(
@@ -150,10 +151,15 @@ def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, 
         env.close()
     if not switches:
         return [video, *snapshots]
-    titles = [f"t = {rows[step]['t']:.1f} s: clearance {rows[step]['style_clearance']:.2f} m\n"
-              f"Δh/h {rows[step]['style_double_support_ratio']:.2f}, T {rows[step]['style_period']:.2f} s, "
-              f"v ({rows[step]['command_vx']:.1f}, {rows[step]['command_vy']:.1f}) m/s" for step in steps]
+    titles = [snapshot_title(rows[step]) for step in steps]
     return [video, *snapshots, *plots.save_snapshot_strip(snapshots, titles, folder / STRIP_STEM)]
+
+
+def snapshot_title(row: dict[str, Any]) -> str:
+    """What a steps row asked for, as a strip panel's title: time, style and command."""
+    return (f"t = {row['t']:.2f} s: clearance {row['style_clearance']:.2f} m\n"
+            f"Δh/h {row['style_double_support_ratio']:.2f}, T {row['style_period']:.2f} s, "
+            f"v ({row['command_vx']:.2f}, {row['command_vy']:.2f}) m/s")
 
 
 def _switches(config_path: Path, cfg, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
@@ -224,9 +230,11 @@ def _snapshot_steps(rows: list[dict], switches) -> list[int]:
     contact = np.array([row["contact_left"] for row in rows], dtype=bool)
     if not switches:
         return snapshot_steps(height, contact)
-    times = np.array([row["t"] for row in rows])
-    starts = [0, *(int(np.searchsorted(times, time)) for time, _ in switches)]
-    return scheduled_snapshot_steps(height, contact, sorted(set(starts)))
+    # A part begins at the first row stepped with a new style or command (a switch applies before
+    # the step after its time, and one that changes nothing begins no part).
+    asked = [tuple(row[column] for column in ASKED_COLUMNS) for row in rows]
+    starts = [step for step in range(len(rows)) if step == 0 or asked[step] != asked[step - 1]]
+    return scheduled_snapshot_steps(height, contact, starts)
 
 
 def _write_snapshots(env, renderer, rows: list[dict], poses: list[np.ndarray], steps: list[int],

@@ -76,12 +76,21 @@ def test_stepping_pose_puts_the_first_swing_foot_behind_on_the_ground(cfg, model
         hip_pitch = env.data.qpos[env.layout.hip_pitch_qpos] - standing.data.qpos[standing.layout.hip_pitch_qpos]
         np.testing.assert_allclose(hip_pitch[[behind, front]], [-0.15, 0.15])
         np.testing.assert_allclose(obs[19:25], 0.0)
-        # The foot behind (tilted toe down) stands on the ground; the front one lands in two control steps.
-        assert env.foot_contacts()[behind]
+        # The foot behind (tilted toe down) stands on the ground as deep as the standing feet do, the
+        # front one is above it and lands within two control steps.
+        assert _deepest_contact(env, behind) == pytest.approx(_deepest_contact(standing, behind), abs=1e-3)
+        assert not env.foot_contacts()[front]
         for _ in range(2):
             env.step(np.zeros(10))
         assert env.foot_contacts().all()
     assert phases == {0.0, math.pi}
+
+
+def _deepest_contact(env, side):
+    """The most negative contact distance (m) of one foot's geoms, from MuJoCo's contacts now."""
+    contacts = env.data.contact[: env.data.ncon]
+    foot = env.layout.foot_geoms[side]
+    return min(c.dist for c in contacts if c.geom1 in foot or c.geom2 in foot)
 
 
 def test_one_step_is_0_03_s_of_2_khz_physics(env):

@@ -40,7 +40,8 @@ def test_a_scheduled_render_has_one_snapshot_per_part_and_a_titled_strip_of_them
     video, *snapshots, strip_png, strip_pdf = files
     assert len(snapshots) == 2 and all(s.name.startswith("left_foot_peak_t") for s in snapshots)
     first, second = (float(s.name.removeprefix("left_foot_peak_t").removesuffix("s.png")) for s in snapshots)
-    assert first < 0.09 <= second  # one snapshot before the switch, one after
+    # One snapshot before the switch, one after: the switch applies from the step that ends at 0.12 s.
+    assert first <= 0.09 < second
     assert strip_png.name == "styles_strip.png" and strip_pdf.name == "styles_strip.pdf"
     height, width, _ = iio.imread(strip_png).shape
     assert width > 1.5 * height  # two panels side by side
@@ -70,6 +71,12 @@ def test_a_scheduled_episode_has_one_snapshot_per_part():
     # none (8-9 is cut by the part's start, 11 by the episode's end), so its highest step.
     assert render.scheduled_snapshot_steps(height, contact, [0, 5, 8]) == [2, 6, 11]
     assert render.scheduled_snapshot_steps(height, contact, [0]) == [9]
+
+
+def test_a_strip_panel_is_titled_with_the_time_style_and_command_of_its_step():
+    row = {"t": 6.09, "style_clearance": 0.2, "style_double_support_ratio": 0.25, "style_period": 0.72,
+           "command_vx": 0.45, "command_vy": -0.1}
+    assert render.snapshot_title(row) == "t = 6.09 s: clearance 0.20 m\nΔh/h 0.25, T 0.72 s, v (0.45, -0.10) m/s"
 
 
 def test_osmesa_is_chosen_only_without_a_display_or_a_choice(monkeypatch):

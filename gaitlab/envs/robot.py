@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -158,28 +157,37 @@ class CassieLayout:
 
     def stepping_qpos(self, model: mujoco.MjModel, spread: float, left_behind: bool) -> np.ndarray:
         """The standing pose with one leg `spread` rad of hip pitch behind and the other as far in front,
-        set so that the lower foot stands where the standing pose's do (the other, tilted heel down
-        with its leg, lands within two control steps)."""
+        set so that the lower foot (the one behind, tilted toe down with its leg) is as far from the
+        ground as the standing pose's feet; the front one lands within two control steps."""
+        if not spread:
+            return self.home_qpos
         qpos = self.home_qpos.copy()
-        sign = np.array([-1.0, 1.0]) if left_behind else np.array([1.0, -1.0])
-        qpos[self.hip_pitch_qpos] += sign * spread
-        qpos[self.root_qpos.start + 2] -= _lowest_foot(model, qpos, self) - _lowest_foot(model, self.home_qpos, self)
+        qpos[self.hip_pitch_qpos] += (-spread, spread) if left_behind else (spread, -spread)
+        lowering = foot_ground_distances(model, qpos, self).min() - foot_ground_distances(model, self.home_qpos, self).min()
+        if not np.isfinite(lowering):
+            raise ModelLoadError(f"task.stepping_pose needs the feet's collision geoms within {GROUND_PROBE_RANGE:g} m "
+                                 "of a ground plane in the standing pose; this model has none")
+        qpos[self.root_qpos.start + 2] -= lowering
         return qpos
 
 
-def _lowest_foot(model: mujoco.MjModel, qpos: np.ndarray, layout: CassieLayout) -> float:
-    """Distance (m) from the ground to the nearer foot at `qpos`, by MuJoCo's own collision test
-    (so it holds for any foot geometry): a copy of the model whose feet see contacts 1 m away."""
-    probe = copy.copy(model)
-    feet = sorted(layout.foot_geoms[0] | layout.foot_geoms[1])
-    probe.geom_margin[feet] = 1.0
-    data = mujoco.MjData(probe)
+GROUND_PROBE_RANGE = 1.0  # m: farther than this, a foot counts as nowhere near the ground
+
+
+def foot_ground_distances(model: mujoco.MjModel, qpos: np.ndarray, layout: CassieLayout) -> np.ndarray:
+    """[left, right]: distance (m) from each foot's collision geoms to the ground planes at `qpos`, by
+    MuJoCo's own geometry (negative: in the ground; inf: none within GROUND_PROBE_RANGE)."""
+    data = mujoco.MjData(model)
     data.qpos[:] = qpos
-    mujoco.mj_fwdPosition(probe, data)
-    contacts = data.contact[: data.ncon]
-    ground = probe.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
-    touching = [c.dist for c in contacts if (c.geom1 in feet and ground[c.geom2]) or (c.geom2 in feet and ground[c.geom1])]
-    return float(min(touching))
+    mujoco.mj_kinematics(model, data)
+    planes = np.flatnonzero(model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE)
+    distances = []
+    for foot in layout.foot_geoms:
+        colliding = [g for g in sorted(foot) if model.geom_contype[g] or model.geom_conaffinity[g]]
+        found = [mujoco.mj_geomDistance(model, data, int(g), int(plane), GROUND_PROBE_RANGE, None)
+                 for g in colliding for plane in planes]
+        distances.append(min((d for d in found if d < GROUND_PROBE_RANGE), default=np.inf))
+    return np.array(distances)
 
 
 def instability_count(data: mujoco.MjData) -> int:
