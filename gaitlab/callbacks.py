@@ -261,7 +261,7 @@ class PeriodicEvaluation(BaseCallback):
 
     Keeps the best policy so far in RUN/best/ (policy-only model.zip, the run's config.yaml and the
     evaluation that chose it): one that walks beats one that does not, then the lower velocity
-    error; before any walks, the longer mean survival. Asks training to stop once
+    error; before any walks, the longer mean survival, then the lower velocity error. Asks training to stop once
     `train.stop_after_walking` evaluations in a row walked. A stop by a signal skips the final
     evaluation, so that the checkpoint is saved at once.
     """
@@ -338,11 +338,11 @@ def best_timesteps(run: RunPaths) -> int | None:
         return None
 
 
-def _score(walked: bool, survival: float, velocity_error: float | None) -> tuple[int, float]:
-    """Higher is better: walking first, then low velocity error; before that, long survival."""
-    if walked:
-        return 1, -velocity_error if velocity_error is not None and math.isfinite(velocity_error) else -math.inf
-    return 0, survival if survival is not None and math.isfinite(survival) else -math.inf
+def _score(walked: bool, survival: float, velocity_error: float | None) -> tuple[int, float, float]:
+    """Higher is better: walking first, then long survival (all of it, for one that walks), then low
+    velocity error, so that evaluations that all survived are told apart by their tracking."""
+    return (int(walked), survival if survival is not None and math.isfinite(survival) else -math.inf,
+            -velocity_error if velocity_error is not None and math.isfinite(velocity_error) else -math.inf)
 
 
 def _best_score(path: Path) -> tuple[int, float]:
@@ -351,7 +351,7 @@ def _best_score(path: Path) -> tuple[int, float]:
         row = json.loads(path.read_text())["evaluation"]
         return _score(bool(row["walks"]), row["survival_steps"], row["velocity_error"])
     except (OSError, ValueError, KeyError, TypeError):
-        return -1, -math.inf
+        return -1, -math.inf, -math.inf
 
 
 def _trailing_true(values) -> int:

@@ -33,6 +33,7 @@ def test_evaluations_are_logged_every_eval_every_samples_and_at_the_end(tmp_path
     ((True, 600, 0.09), (False, 600, 0.05)),  # walking beats a lower error without walking
     ((True, 600, 0.05), (True, 600, 0.08)),
     ((False, 300, 0.9), (False, 200, 0.1)),  # before any walk, survival decides
+    ((False, 600, 0.19), (False, 600, 0.22)),  # and then, all survived, the velocity error
 ])
 def test_the_best_policy_walks_first_then_tracks_the_command_best(better, worse):
     assert callbacks._score(*better) > callbacks._score(*worse)
