@@ -63,7 +63,7 @@ def evaluate(
     check_episodes(episodes)
     paths = open_run(run)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
-    policy, source = load_policy_of(paths, cfg, checkpoint)
+    policy, source = load_policy_of(paths, cfg.train.device, checkpoint)
     steps = rollouts(cfg, policy, range(episodes))
     result = {**metrics.summarize(steps), **provenance(source, overrides)}
     _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
@@ -76,12 +76,12 @@ def check_episodes(episodes: int) -> None:
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
 
 
-def load_policy_of(paths: RunPaths, cfg: Config, checkpoint: Path | str | None = None
+def load_policy_of(paths: RunPaths, device: str, checkpoint: Path | str | None = None
                    ) -> tuple[BasePolicy, policies.PolicySource]:
     """A run's policy (model.zip, else its newest checkpoint), or the model file `checkpoint`."""
     if checkpoint is not None and not Path(checkpoint).is_file():
         raise RunFolderError(f"{checkpoint}: no such model file")
-    return policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
+    return policies.load(checkpoint if checkpoint is not None else paths.root, device)
 
 
 def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:

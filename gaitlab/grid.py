@@ -69,7 +69,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     check_episodes(episodes)
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    policy, source = load_policy_of(paths, trained, checkpoint)
+    policy, source = load_policy_of(paths, trained.train.device, checkpoint)
     points = grid_points(trained)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="grid points")
