@@ -111,6 +111,10 @@ def evaluate_run(
     grid: Annotated[bool, typer.Option(
         "--grid", help="Evaluate a conditioned run over a grid of styles x the paper's commands, within its "
                        "ranges, into grid.csv (gaitlab plot RUN draws its style map).")] = False,
+    off_grid: Annotated[Optional[int], typer.Option(
+        "--off-grid", min=1, metavar="N",
+        help="Like --grid, at N points drawn uniformly from the run's ranges (seed 0) instead of the grid; "
+             "default folder RUN/eval/off_grid.", show_default=False)] = None,
 ) -> None:
     """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
 
@@ -125,15 +129,21 @@ def evaluate_run(
         from gaitlab.evaluate import evaluate
         from gaitlab.runs import RunPaths
 
-        if grid:
+        if grid or off_grid:
+            if grid and off_grid:
+                raise GaitlabError("--grid and --off-grid each choose the points; give one")
             if overrides:
-                raise GaitlabError("--grid evaluates the run's policy at its own grid points; leave out overrides")
-            from gaitlab.grid import evaluate_grid
-            from gaitlab.runs import EVAL_GRID
+                raise GaitlabError("--grid and --off-grid evaluate the policy at their own points; leave out overrides")
+            from gaitlab import config as config_module
+            from gaitlab.grid import evaluate_grid, goals
+            from gaitlab.runs import EVAL_GRID, EVAL_OFF_GRID
 
-            table = evaluate_grid(run, episodes or 3, out, checkpoint)
-            print(f"{int(table.walks.sum())} of {len(table)} grid points walk", file=sys.stderr)
-            print(Path(out or RunPaths(run).eval) / EVAL_GRID)
+            table = evaluate_grid(run, episodes or 3, out, checkpoint, off_grid)
+            steps = config_module.load(RunPaths(run).config).task.episode_steps
+            for line in [f"{int(table.walks.sum())} of {len(table)} points walk", *goals(table, steps)]:
+                print(line, file=sys.stderr)
+            default = RunPaths(run).eval if off_grid is None else RunPaths(run).eval / EVAL_OFF_GRID
+            print(Path(out or default) / EVAL_GRID)
             return
         episodes = episodes or 10
         result = evaluate(run, episodes, overrides or [], out, checkpoint)

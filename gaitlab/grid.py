@@ -1,22 +1,26 @@
 """A conditioned policy evaluated over a grid of styles and commands: RUN/eval/grid.csv.
 
 Each grid point is the run's config with fixed values (`style.clearance=...` etc.), loaded as
-`gaitlab eval RUN KEY=VALUE ...` loads it, and evaluated in a few deterministic episodes.
+`gaitlab eval RUN KEY=VALUE ...` loads it, and evaluated in a few deterministic episodes. The grid
+holds the paper's values and their midpoints; `random_points` draws points off it, anywhere in the
+run's ranges, and `goals` measures the any-style goals (docs/conditioning.md) on either table.
 """
 
 from __future__ import annotations
 
 import itertools
 import json
+import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from gaitlab import conditioning, metrics
 from gaitlab import config as config_module
-from gaitlab import metrics
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, open_run, write_atomic
+from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, EVAL_OFF_GRID, open_run, write_atomic
 
 # The grid's values where the run trained on a range: the paper's styles (Fig. 7-10) and the midpoints
 # between them, and its three commands (Fig. 4-6). Values outside the run's range are left out.
@@ -26,6 +30,12 @@ GRID_STYLE_VALUES = {
     "period": (0.72, 0.78, 0.84),
 }
 GRID_COMMANDS = ((0.6, 0.0), (0.0, 0.3), (-0.4, -0.2))  # m/s
+
+# The any-style goals' bands around the asked clearance and stride period.
+CLEARANCE_TOLERANCE = 0.02  # m
+PERIOD_TOLERANCE = 0.05  # share of the asked period
+LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
+RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h (the ranges' ends stay inside)
 
 GRID_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy", "episodes", "survival_min", "walks",
                 *metrics.METRIC_KEYS)
@@ -50,16 +60,61 @@ def grid_points(cfg: Config) -> list[dict[str, float]]:
     return [{k: v for part in combination for k, v in part.items()} for combination in itertools.product(*axes)]
 
 
+def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, float]]:
+    """`count` points off the grid, drawn as training draws them (uniformly from each ranged key, the
+    rest fixed) from a generator seeded with `seed`; keyed like `grid_points`."""
+    rng = np.random.default_rng(seed)
+    points = []
+    for _ in range(count):
+        style = conditioning.draw_style(cfg.style, rng)
+        command = conditioning.draw_command(cfg.command, rng)
+        values = {**{f"style.{key}": getattr(style, key) for key in STYLE_KEYS},
+                  **{f"command.{key}": value for key, value in zip(COMMAND_KEYS, command)}}
+        points.append({key: round(float(value), RANDOM_POINT_DECIMALS) for key, value in values.items()})
+    return points
+
+
+def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
+    """The any-style goals measured on a grid.csv table, one line each: the share of points that
+    survive every episode, track the command within metrics.WALK_VELOCITY_ERROR, and hit the asked
+    clearance and stride period within the tolerances; the double-support fraction by Δh/h."""
+    count = len(grid)
+
+    def share(met: pd.Series, what: str) -> str:
+        return f"{what}: {int(met.sum())} of {count} points ({met.mean():.0%})"
+
+    survived = grid.survival_min >= episode_steps
+    tracked = grid.velocity_error <= metrics.WALK_VELOCITY_ERROR
+    clearance = (grid.clearance - grid.clearance_target).abs() <= CLEARANCE_TOLERANCE
+    period = (grid.stride_period - grid.stride_period_target).abs() <= PERIOD_TOLERANCE * grid.stride_period_target
+    lines = [share(survived, f"survive {episode_steps} steps in every episode"),
+             share(tracked, f"velocity error <= {metrics.WALK_VELOCITY_ERROR:g} m/s")
+             + f"; median {grid.velocity_error.median():.3f} m/s",
+             share(clearance, f"clearance within {CLEARANCE_TOLERANCE:g} m of the asked"),
+             share(period, f"stride period within {PERIOD_TOLERANCE:.0%} of the asked")]
+    measured = grid.dropna(subset=["double_support_fraction"])
+    ratios = measured.style_double_support_ratio
+    slope = np.polyfit(ratios, measured.double_support_fraction, 1)[0] if ratios.nunique() > 1 else math.nan
+    support = f"double-support fraction against Δh/h: slope {slope:+.2f}"
+    by_ratio = measured.groupby("style_double_support_ratio").double_support_fraction.mean()
+    if len(by_ratio) <= LISTED_RATIOS:
+        support += " (" + ", ".join(f"{ratio:g}: {fraction:.3f}" for ratio, fraction in by_ratio.items()) + ")"
+    lines.append(support)
+    return lines
+
+
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,
-                  checkpoint: Path | str | None = None) -> pd.DataFrame:
+                  checkpoint: Path | str | None = None, off_grid: int | None = None) -> pd.DataFrame:
     """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
-    and grid.json (which model it evaluated: path, samples, sha256; the code's version).
+    and grid.json (which model it evaluated: path, samples, sha256; the code's version, the points).
 
     Args:
         run: the run folder (usually a conditioned one: `style=range`, `command=range`).
         episodes: deterministic episodes per point (reset seeds 0, 1, ...).
         out: the folder to write; RUN/eval by default.
         checkpoint: a model file to evaluate instead of the run's own (e.g. RUN/best/model.zip).
+        off_grid: evaluate this many `random_points` (seed 0) instead of the grid, by default into
+            RUN/eval/off_grid.
     """
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
     from gaitlab.envs.cassie import CassieSineEnv
@@ -70,7 +125,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     paths = open_run(run)
     trained = config_module.load(paths.config)
     policy, source = load_policy_of(paths, trained.train.device, checkpoint)
-    points = grid_points(trained)
+    points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="grid points")
     rows = []
@@ -87,9 +142,10 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     finally:
         progress.close()
     grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
-    folder = Path(out or paths.eval)
+    folder = Path(out or (paths.eval if off_grid is None else paths.eval / EVAL_OFF_GRID))
     write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
-    record = {**provenance(source, []), "episodes": episodes}
+    record = {**provenance(source, []), "episodes": episodes,
+              "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0"}
     write_atomic(folder / EVAL_GRID_SOURCE, json.dumps(record, indent=2) + "\n")
     return grid
 

@@ -26,6 +26,7 @@ from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
 from gaitlab import metrics, reference
+from gaitlab.grid import CLEARANCE_TOLERANCE, PERIOD_TOLERANCE, goals
 from gaitlab.config import GROUPS, Config, StyleConfig
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
@@ -236,9 +237,6 @@ def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
                title=title, title_fontsize="small")
 
 
-# Tolerances the style map draws around its identity lines (the any-style issue's goals).
-CLEARANCE_TOLERANCE = 0.02  # m
-PERIOD_TOLERANCE = 0.05  # share of the asked period
 GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
 # The grid.csv columns the style map reads (a grid written by an older gaitlab may lack others).
 STYLE_MAP_COLUMNS = ("command_vx", "command_vy", "survival_min", "walks", "clearance", "clearance_target",
@@ -760,6 +758,9 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     for run in mapped:
         name = "style_map" if len(mapped) == 1 else f"style_map_{run.paths.root.name}"
         written += _save(style_map_figure(run.grid, run.config.task.episode_steps, run.paths.root.name), folder / name)
+        measured = "\n".join(f"- {line}" for line in goals(run.grid, run.config.task.episode_steps))
+        write_atomic(folder / f"{name}.md", f"# {run.paths.root.name}: the any-style goals on eval/grid.csv\n\n{measured}\n")
+        written.append(folder / f"{name}.md")
     table = summary_table(groups, root)
     write_atomic(folder / "summary.csv", table.to_csv(index=False))
     write_atomic(folder / "summary.md", summary_markdown(table))

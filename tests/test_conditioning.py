@@ -16,7 +16,7 @@ from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
-from gaitlab.grid import grid_points
+from gaitlab.grid import goals, grid_points, random_points
 from tests.helpers import TINY
 
 RANGED = ["sim=paper", "style=range", "command=range"]
@@ -175,6 +175,35 @@ def test_the_grid_holds_the_papers_styles_and_commands_inside_the_range():
     assert {(p["command.vx"], p["command.vy"]) for p in grid_points(narrow)} == {(0.6, 0.0)}
 
 
+def test_points_off_the_grid_are_drawn_inside_the_ranges_the_same_for_a_seed():
+    cfg = compose([*RANGED, "style.period=0.8"])
+    points = random_points(cfg, 50)
+    assert points == random_points(cfg, 50) and points != random_points(cfg, 50, seed=1)
+    assert {p["style.period"] for p in points} == {0.8}  # a fixed key draws nothing
+    for key in ("style.clearance", "style.double_support_ratio", "command.vx", "command.vy"):
+        group, name = key.split(".")
+        low, high = config.bounds(getattr(getattr(cfg, group), name))
+        values = [p[key] for p in points]
+        assert low <= min(values) and max(values) <= high and max(values) - min(values) > 0.8 * (high - low), key
+
+
+def test_goals_count_the_points_that_meet_each_goal():
+    grid = pd.DataFrame({
+        "survival_min": [600, 600, 599, 600],
+        "velocity_error": [0.05, 0.1, 0.02, 0.3],
+        "clearance": [0.12, 0.141, 0.2, math.nan], "clearance_target": [0.12, 0.12, 0.2, 0.2],
+        "stride_period": [0.84, 0.80, 0.7, 0.756], "stride_period_target": [0.84, 0.84, 0.72, 0.72],
+        "style_double_support_ratio": [0.2, 0.2, 0.3, 0.3],
+        "double_support_fraction": [0.1, 0.2, 0.3, math.nan],
+    })
+    lines = goals(grid, 600)
+    assert lines[0].endswith(": 3 of 4 points (75%)")
+    assert lines[1] == "velocity error <= 0.1 m/s: 3 of 4 points (75%); median 0.075 m/s"
+    assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss
+    assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.80 of 0.84 is 4.8 % off; 0.756 of 0.72 is 5 %
+    assert lines[4] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
+
+
 def test_a_schedule_switches_style_during_an_evaluation_episode(model):
     import torch
     from stable_baselines3.common.policies import ActorCriticPolicy
@@ -280,8 +309,16 @@ def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
     assert elsewhere.exit_code == 0, elsewhere.output
     assert json.loads((tmp_path / "other-grid" / "grid.json").read_text())["model"]["path"] == str(other)
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "other-grid" / "grid.csv"), grid)  # the same weights
+    assert "survive 30 steps in every episode:" in gridded.stderr
+    off = runner.invoke(app, ["eval", str(run), "--off-grid", "4", "--episodes", "1"])
+    assert off.exit_code == 0, off.output
+    drawn = pd.read_csv(run / "eval" / "off_grid" / "grid.csv")
+    assert len(drawn) == 4 and not drawn.style_clearance.isin([0.12, 0.16, 0.20]).any()
+    both = runner.invoke(app, ["eval", str(run), "--grid", "--off-grid", "4"])
+    assert both.exit_code == 2 and both.stderr.count("\n") == 1
 
     plotted = runner.invoke(app, ["plot", str(run)])
     assert plotted.exit_code == 0, plotted.output
     assert (run / "plots" / "style_map.png").is_file()
+    assert "- survive 30 steps in every episode:" in (run / "plots" / "style_map.md").read_text()
     assert not (run / "plots" / "reference_curves.png").exists()  # a range has no one reference
