@@ -12,6 +12,7 @@ import itertools
 import json
 import math
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -36,6 +37,10 @@ CLEARANCE_TOLERANCE = 0.02  # m
 PERIOD_TOLERANCE = 0.05  # share of the asked period
 LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
 RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h (the ranges' ends stay inside)
+
+# A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
+COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
+SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
 
 GRID_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy", "episodes", "survival_min", "walks",
                 *metrics.METRIC_KEYS)
@@ -101,6 +106,34 @@ def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
         support += " (" + ", ".join(f"{ratio:g}: {fraction:.3f}" for ratio, fraction in by_ratio.items()) + ")"
     lines.append(support)
     return lines
+
+
+def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Config, Mapping[str, float]]]) -> pd.DataFrame:
+    """The conditioned policy's grid beside fixed-style policies: one row per policy whose style and
+    command is a point of `grid`, with each COMPARED_METRICS at that point (`*_any`), the fixed-style
+    policy's mean (`*_single`) and whether the first is within SINGLE_STYLE_TOLERANCE of the second.
+
+    Args:
+        grid: a conditioned run's grid.csv.
+        single: name -> (the config a fixed-style policy was evaluated with, its mean metrics).
+    """
+    rows = []
+    for name, (cfg, mean) in single.items():
+        point = {**{f"style_{key}": getattr(cfg.style, key) for key in STYLE_KEYS},
+                 **{f"command_{key}": getattr(cfg.command, key) for key in COMMAND_KEYS}}
+        at = np.logical_and.reduce([np.isclose(grid[column], value) for column, value in point.items()])
+        if not at.any():
+            continue
+        measured = grid[at].iloc[0]
+        row = {"policy": name, **point}
+        for metric in COMPARED_METRICS:
+            row[f"{metric}_any"], row[f"{metric}_single"] = float(measured[metric]), float(mean[metric])
+            row[f"{metric}_within"] = bool(abs(row[f"{metric}_any"] - row[f"{metric}_single"])
+                                           <= SINGLE_STYLE_TOLERANCE * abs(row[f"{metric}_single"]))
+        rows.append(row)
+    columns = ["policy", *[f"style_{key}" for key in STYLE_KEYS], *[f"command_{key}" for key in COMMAND_KEYS],
+               *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]
+    return pd.DataFrame(rows, columns=columns)
 
 
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,

@@ -26,10 +26,11 @@ from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
 from gaitlab import metrics, reference
-from gaitlab.grid import CLEARANCE_TOLERANCE, PERIOD_TOLERANCE, goals
-from gaitlab.config import GROUPS, Config, StyleConfig
+from gaitlab.grid import (CLEARANCE_TOLERANCE, COMPARED_METRICS, PERIOD_TOLERANCE, SINGLE_STYLE_TOLERANCE, goals,
+                          single_style_comparison)
+from gaitlab.config import GROUPS, Config, StyleConfig, ranged
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
+from gaitlab.runs import EVAL_CONFIG, EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
 
 FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
@@ -761,10 +762,45 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
         measured = "\n".join(f"- {line}" for line in goals(run.grid, run.config.task.episode_steps))
         write_atomic(folder / f"{name}.md", f"# {run.paths.root.name}: the any-style goals on eval/grid.csv\n\n{measured}\n")
         written.append(folder / f"{name}.md")
+    single = {_relative(run.paths.root, root): (_evaluated_config(run), run.metrics["mean"]) for run in runs
+              if run.grid.empty and run.metrics and not ranged(run.config.style) and not ranged(run.config.command)}
+    for run in mapped if single else []:
+        table = single_style_comparison(run.grid, single)
+        if table.empty:
+            continue
+        name = "style_comparison" if len(mapped) == 1 else f"style_comparison_{run.paths.root.name}"
+        write_atomic(folder / f"{name}.csv", table.to_csv(index=False))
+        write_atomic(folder / f"{name}.md", style_comparison_markdown(table, run.paths.root.name))
+        written += [folder / f"{name}.md", folder / f"{name}.csv"]
     table = summary_table(groups, root)
     write_atomic(folder / "summary.csv", table.to_csv(index=False))
     write_atomic(folder / "summary.md", summary_markdown(table))
     return [*written, folder / "summary.md", folder / "summary.csv"]
+
+
+def style_comparison_markdown(table: pd.DataFrame, conditioned: str) -> str:
+    """`single_style_comparison` as Markdown: each metric as "conditioned / fixed-style", marked when
+    the conditioned policy is not within the tolerance."""
+    header = ["fixed-style policy", "style (h − Δh, Δh/h, T)", "command (m/s)",
+              "survival steps", "velocity error (m/s)", "clearance (m)", "stride period (s)"]
+    lines = [f"# {conditioned} at the fixed-style policies' points", "",
+             f"Each cell: {conditioned} / the fixed-style policy; ✗ where the first is not within "
+             f"{SINGLE_STYLE_TOLERANCE:.0%} of the second.", "",
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in table.itertuples(index=False):
+        cells = [row.policy, f"{row.style_clearance:g}, {row.style_double_support_ratio:g}, {row.style_period:g}",
+                 f"{row.command_vx:g}, {row.command_vy:g}"]
+        for metric in COMPARED_METRICS:
+            mark = "" if getattr(row, f"{metric}_within") else " ✗"
+            cells.append(f"{getattr(row, f'{metric}_any'):.3g} / {getattr(row, f'{metric}_single'):.3g}{mark}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _evaluated_config(run: RunData) -> Config:
+    """The config a run's eval/ was written with (eval_config.yaml: the run's, with any overrides)."""
+    path = run.paths.eval / EVAL_CONFIG
+    return config_module.load(path) if path.is_file() else run.config
 
 
 def _has_statistics(progress: pd.DataFrame) -> bool:

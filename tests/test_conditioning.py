@@ -16,7 +16,8 @@ from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
-from gaitlab.grid import goals, grid_points, random_points
+from gaitlab.grid import goals, grid_points, random_points, single_style_comparison
+from gaitlab.plots import style_comparison_markdown
 from tests.helpers import TINY
 
 RANGED = ["sim=paper", "style=range", "command=range"]
@@ -202,6 +203,28 @@ def test_goals_count_the_points_that_meet_each_goal():
     assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss
     assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.80 of 0.84 is 4.8 % off; 0.756 of 0.72 is 5 %
     assert lines[4] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
+
+
+def test_a_conditioned_grid_is_compared_with_fixed_style_policies_at_their_points():
+    grid = pd.DataFrame([
+        {"style_clearance": 0.12, "style_double_support_ratio": 0.2, "style_period": 0.84, "command_vx": 0.6,
+         "command_vy": 0.0, "survival_steps": 600.0, "velocity_error": 0.2, "clearance": 0.13, "stride_period": 0.84},
+        {"style_clearance": 0.2, "style_double_support_ratio": 0.2, "style_period": 0.84, "command_vx": 0.6,
+         "command_vy": 0.0, "survival_steps": 600.0, "velocity_error": 0.05, "clearance": 0.21, "stride_period": 0.84},
+    ])
+    single = {"paper": (compose(["style=paper"]), {"survival_steps": 600.0, "velocity_error": 0.04,
+                                                   "clearance": 0.12, "stride_period": 0.84}),
+              "clearance": (compose(["style=clearance_0.20"]), {"survival_steps": 600.0, "velocity_error": 0.05,
+                                                                "clearance": 0.2, "stride_period": 0.75}),
+              "lateral": (compose(["command=lateral"]), {"survival_steps": 600.0, "velocity_error": 0.05,
+                                                         "clearance": 0.12, "stride_period": 0.84})}
+    table = single_style_comparison(grid, single).set_index("policy")
+    assert list(table.index) == ["paper", "clearance"]  # the lateral command is not a point of this grid
+    assert table.loc["paper", "velocity_error_any"] == 0.2 and table.loc["paper", "velocity_error_single"] == 0.04
+    assert not table.loc["paper", "velocity_error_within"] and table.loc["paper", "clearance_within"]  # 8.3 % off
+    assert table.loc["clearance", "velocity_error_within"] and not table.loc["clearance", "stride_period_within"]
+    text = style_comparison_markdown(table.reset_index(), "any")
+    assert "| paper | 0.12, 0.2, 0.84 | 0.6, 0 | 600 / 600 | 0.2 / 0.04 ✗ | 0.13 / 0.12 | 0.84 / 0.84 |" in text
 
 
 def test_a_schedule_switches_style_during_an_evaluation_episode(model):
