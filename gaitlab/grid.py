@@ -160,7 +160,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     policy, source = load_policy_of(paths, trained.train.device, checkpoint)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
-    progress = Progress(len(points), unit="grid points")
+    progress = Progress(len(points), unit="points")
     rows = []
     try:
         for number, point in enumerate(points, 1):
