@@ -170,13 +170,17 @@ def ship(
     run: RunFolder,
     target: Annotated[Path, typer.Argument(help="The folder to create, e.g. assets/policies/NAME.",
                                            show_default=False)],
+    model: Annotated[Optional[Path], typer.Option(
+        help="Ship this model file of the run instead of best/ (e.g. RUN/model.zip, or a checkpoint that "
+             "an evaluation of your own chose, such as --grid's); shipped.json names it.",
+        show_default=False)] = None,
 ) -> None:
     """Copy a run's best policy (RUN/best/) into a folder of its own: the policy alone, its config
     and the run's logs up to it. `gaitlab eval TARGET` then measures it; prints the folder."""
     with _reported_errors():
         from gaitlab.policies import ship as ship_policy
 
-        shipped = ship_policy(run, target)
+        shipped = ship_policy(run, target, model)
     print(shipped.root)
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import shutil
 import sys
 import zipfile
@@ -29,6 +30,7 @@ from gaitlab.runs import (BEST_EVALUATION, RunPaths, checkpoints, folder_written
                           write_atomic)
 
 MODEL_FILE = "model.zip"
+SHIPPED_FROM = "shipped.json"  # a policy shipped from another model file than best/: which one
 _NO_SCHEDULE = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0}
 
 
@@ -98,33 +100,48 @@ def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
     write_atomic(path, buffer.getvalue())
 
 
-def ship(run: Path | str, target: Path | str) -> RunPaths:
+def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -> RunPaths:
     """Copies a run's best policy (RUN/best/) into a folder of its own, such as assets/policies/NAME:
     model.zip (the policy alone), config.yaml, the evaluation that chose it (evaluation.json) and the
     run's episodes.csv and eval.csv up to the policy's samples, so that `gaitlab plot` shows how it
     was reached. Returns the new folder.
 
+    Args:
+        run: the run folder.
+        target: the folder to create.
+        model: another model file of the run to ship instead of best/ (e.g. RUN/model.zip, or a
+            checkpoint), for a policy chosen by an evaluation of its own (such as a grid); shipped
+            as the policy alone with the run's config, and shipped.json naming the file.
+
     Raises:
-        RunFolderError: no such run, a run without best/, a target that exists or cannot be written.
+        RunFolderError: no such run, a run without best/, a model file that is not a policy, a
+            target that exists or cannot be written.
     """
     source = open_run(run)
     best = RunPaths(source.best)
-    if not best.model.is_file() or not best.config.is_file():
+    if model is None and (not best.model.is_file() or not best.config.is_file()):
         raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
+    if model is not None and not Path(model).is_file():
+        raise RunFolderError(f"{model}: no such model file")
     target = Path(target)
     if target.exists():
         raise RunFolderError(f"{target} exists already; remove it or choose another folder")
-    timesteps = _load_file(best.model, "cpu")[1].timesteps
-    if timesteps is None:
-        raise RunFolderError(f"{best.model}: a policy file without its samples; not one that training kept")
+    policy, origin = _load_file(Path(model) if model is not None else best.model, "cpu")
+    if origin.timesteps is None:
+        raise RunFolderError(f"{origin.path}: a policy file without its samples; not one that training kept")
     with folder_written_beside(target) as partial:
-        for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):
-            if (best.root / name).is_file():
-                shutil.copy(best.root / name, partial / name)
+        if model is None:
+            for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):
+                if (best.root / name).is_file():
+                    shutil.copy(best.root / name, partial / name)
+        else:
+            save_policy(policy, partial / MODEL_FILE, origin.timesteps)
+            shutil.copy(source.config, partial / source.config.name)
+            write_atomic(partial / SHIPPED_FROM, json.dumps(origin.as_dict(), indent=2) + "\n")
         for log, column in ((source.episodes, "timesteps"), (source.evaluations, "timesteps")):
             if log.is_file():
                 shutil.copy(log, partial / log.name)
-                truncate_csv(partial / log.name, column, timesteps)
+                truncate_csv(partial / log.name, column, origin.timesteps)
     return RunPaths(target)
 
 

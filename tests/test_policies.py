@@ -1,5 +1,6 @@
 """Policy files: what a path means, policy-only files, and unreadable ones."""
 
+import json
 import shutil
 import zipfile
 
@@ -73,3 +74,16 @@ def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwr
     shutil.rmtree(best.root)
     with pytest.raises(RunFolderError, match="no best/ policy yet"):
         policies.ship(tiny_run, tmp_path / "policies" / "other")
+
+
+def test_ship_another_model_file_of_the_run_as_the_policy_alone(tiny_run, tmp_path):
+    run = runs.RunPaths(tiny_run)
+    policy, source = policies.load(run.model)  # the final model: a full PPO archive
+    shipped = policies.ship(tiny_run, tmp_path / "final", model=run.model)
+    np.testing.assert_array_equal(_actions(gaitlab.load_policy(shipped.root)), _actions(policy))
+    assert not policies._is_algorithm_archive(shipped.model.read_bytes())  # no optimizer state
+    assert json.loads((shipped.root / policies.SHIPPED_FROM).read_text())["sha256"] == source.sha256
+    assert runs.read_csv(shipped.episodes).timesteps.max() <= source.timesteps
+    with pytest.raises(RunFolderError, match="no such model file"):
+        policies.ship(tiny_run, tmp_path / "missing", model=tmp_path / "nothing.zip")
+    assert not (tmp_path / "missing").exists()
