@@ -26,11 +26,12 @@ from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
 from gaitlab import metrics, reference
-from gaitlab.grid import (CLEARANCE_TOLERANCE, COMPARED_METRICS, PERIOD_TOLERANCE, SINGLE_STYLE_TOLERANCE, goals,
-                          single_style_comparison)
 from gaitlab.config import GROUPS, Config, StyleConfig, ranged
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.runs import EVAL_CONFIG, EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status, write_atomic
+from gaitlab.grid import (CLEARANCE_TOLERANCE, COMPARED_METRICS, PERIOD_TOLERANCE, SINGLE_STYLE_TOLERANCE, goals,
+                          single_style_comparison)
+from gaitlab.runs import (EVAL_CONFIG, EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status,
+                          write_atomic)
 
 FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
