@@ -134,16 +134,13 @@ def evaluate_run(
                 raise GaitlabError("--grid and --off-grid each choose the points; give one")
             if overrides:
                 raise GaitlabError("--grid and --off-grid evaluate the policy at their own points; leave out overrides")
-            from gaitlab import config as config_module
-            from gaitlab.grid import evaluate_grid, goals
-            from gaitlab.runs import EVAL_GRID, EVAL_OFF_GRID
+            from gaitlab.grid import evaluate_grid
 
-            table = evaluate_grid(run, episodes or 3, out, checkpoint, off_grid)
-            steps = config_module.load(RunPaths(run).config).task.episode_steps
-            for line in [f"{int(table.walks.sum())} of {len(table)} points walk", *goals(table, steps)]:
+            measured = evaluate_grid(run, episodes or 3, out, checkpoint, off_grid)
+            walking = f"{int(measured.table.walks.sum())} of {len(measured.table)} points walk"
+            for line in [walking, *measured.goals]:
                 print(line, file=sys.stderr)
-            default = RunPaths(run).eval if off_grid is None else RunPaths(run).eval / EVAL_OFF_GRID
-            print(Path(out or default) / EVAL_GRID)
+            print(measured.path)
             return
         episodes = episodes or 10
         result = evaluate(run, episodes, overrides or [], out, checkpoint)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
@@ -136,10 +137,20 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
     return pd.DataFrame(rows, columns=columns)
 
 
+@dataclass
+class GridEvaluation:
+    """What `evaluate_grid` measured: the table, where it wrote grid.csv, and the goals on the table."""
+
+    table: pd.DataFrame
+    path: Path
+    goals: list[str]
+
+
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,
-                  checkpoint: Path | str | None = None, off_grid: int | None = None) -> pd.DataFrame:
+                  checkpoint: Path | str | None = None, off_grid: int | None = None) -> GridEvaluation:
     """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
-    and grid.json (which model it evaluated: path, samples, sha256; the code's version, the points).
+    and grid.json (which model it evaluated: path, samples, sha256; the code's version, the points,
+    the `goals` measured).
 
     Args:
         run: the run folder (usually a conditioned one: `style=range`, `command=range`).
@@ -176,11 +187,13 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         progress.close()
     grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
     folder = Path(out or (paths.eval if off_grid is None else paths.eval / EVAL_OFF_GRID))
+    measured = goals(grid, trained.task.episode_steps)
     write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
     record = {**provenance(source, []), "episodes": episodes,
-              "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0"}
+              "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0",
+              "goals": measured}
     write_atomic(folder / EVAL_GRID_SOURCE, json.dumps(record, indent=2) + "\n")
-    return grid
+    return GridEvaluation(grid, folder / EVAL_GRID, measured)
 
 
 def _row(cfg: Config, result: dict) -> dict:

@@ -333,6 +333,7 @@ def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
     assert json.loads((tmp_path / "other-grid" / "grid.json").read_text())["model"]["path"] == str(other)
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "other-grid" / "grid.csv"), grid)  # the same weights
     assert "survive 30 steps in every episode:" in gridded.stderr
+    assert json.loads((run / "eval" / "grid.json").read_text())["goals"][0] in gridded.stderr
     off = runner.invoke(app, ["eval", str(run), "--off-grid", "4", "--episodes", "1"])
     assert off.exit_code == 0, off.output
     drawn = pd.read_csv(run / "eval" / "off_grid" / "grid.csv")
