@@ -43,7 +43,8 @@ RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh
 COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
 SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
 
-GRID_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy", "episodes", "survival_min", "walks",
+COMMAND_COLUMNS = tuple(f"command_{key}" for key in COMMAND_KEYS)
+GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *COMMAND_COLUMNS, "episodes", "survival_min", "walks",
                 *metrics.METRIC_KEYS)
 
 
@@ -120,8 +121,8 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
     """
     rows = []
     for name, (cfg, mean) in single.items():
-        point = {**{f"style_{key}": getattr(cfg.style, key) for key in STYLE_KEYS},
-                 **{f"command_{key}": getattr(cfg.command, key) for key in COMMAND_KEYS}}
+        command = [getattr(cfg.command, key) for key in COMMAND_KEYS]
+        point = {**metrics.style_columns(cfg.style), **dict(zip(COMMAND_COLUMNS, command))}
         at = np.logical_and.reduce([np.isclose(grid[column], value) for column, value in point.items()])
         if not at.any():
             continue
@@ -132,7 +133,7 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
             row[f"{metric}_within"] = bool(abs(row[f"{metric}_any"] - row[f"{metric}_single"])
                                            <= SINGLE_STYLE_TOLERANCE * abs(row[f"{metric}_single"]))
         rows.append(row)
-    columns = ["policy", *[f"style_{key}" for key in STYLE_KEYS], *[f"command_{key}" for key in COMMAND_KEYS],
+    columns = ["policy", *metrics.STYLE_COLUMNS, *COMMAND_COLUMNS,
                *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]
     return pd.DataFrame(rows, columns=columns)
 
