@@ -102,8 +102,8 @@ def evaluate_run(
     run: RunFolder,
     overrides: RunOverrides = None,
     episodes: Annotated[Optional[int], typer.Option(
-        min=1, help="Deterministic episodes (per grid point with --grid); episode i resets with seed i. "
-                    "Default: 10, with --grid 3.", show_default=False)] = None,
+        min=1, help="Deterministic episodes (per point with --grid or --off-grid); episode i resets with seed i. "
+                    "Default: 10, with --grid or --off-grid 3.", show_default=False)] = None,
     out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval.", show_default=False)] = None,
     checkpoint: Annotated[Optional[Path], typer.Option(
         help="Evaluate this model file (e.g. RUN/checkpoints/step_N.zip) with the run's config.",
@@ -169,7 +169,7 @@ def ship(
                                            show_default=False)],
     model: Annotated[Optional[Path], typer.Option(
         help="Ship this model file of the run instead of best/ (e.g. RUN/model.zip, or a checkpoint that "
-             "an evaluation of your own chose, such as --grid's); shipped.json names it.",
+             "an evaluation of your own chose, e.g. with --grid); shipped.json names it.",
         show_default=False)] = None,
 ) -> None:
     """Copy a run's best policy (RUN/best/) into a folder of its own: the policy alone, its config
@@ -193,7 +193,10 @@ def plot(
     Reference curves (Fig. 3), learning curves (Fig. 4, or Fig. 11 for ablations), pelvis paths
     (Fig. 5) and foot heights (Fig. 8-10), plus summary.md and summary.csv (one row per run).
     Runs that differ only in train.seed are one line with a band; pelvis paths and foot heights
-    need `gaitlab eval`. Each study under PATH gets its own subfolder. Prints the folders written.
+    need `gaitlab eval`. A conditioned run with `gaitlab eval RUN --grid` gets its style map
+    (style_map.png/.pdf/.md: asked vs measured over the grid, and the any-style goals); beside
+    evaluated fixed-style runs at grid points, style_comparison.md/.csv compares them there.
+    Each study under PATH gets its own subfolder. Prints the folders written.
     """
     with _reported_errors():
         from gaitlab.plots import plot_path

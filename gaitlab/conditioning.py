@@ -45,7 +45,6 @@ def style_observation(style: StyleConfig) -> np.ndarray:
     return (np.array([getattr(style, key) for key in STYLE_KEYS], dtype=float) - STYLE_CENTRE) / STYLE_HALF_SPAN
 
 
-
 def with_values(style: StyleConfig, command: np.ndarray, values: dict[str, float]) -> tuple[StyleConfig, np.ndarray]:
     """The style and command with the named values replaced, e.g. ``{"style.period": 0.72}``; the rest kept."""
     style = dataclasses.replace(style, **{key.split(".", 1)[1]: value for key, value in values.items()

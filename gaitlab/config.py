@@ -260,7 +260,7 @@ def from_container(
     """
     for override in overrides:
         _check_override(override, allow_groups=allow_groups)
-    options = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") in GROUPS]
+    options = [o for o in overrides if override_key(o) in GROUPS]
     values = [o for o in overrides if o not in options]
     try:
         sections = [_group_option(*o.split("=", 1)) for o in options]

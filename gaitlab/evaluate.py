@@ -29,7 +29,7 @@ STEP_COLUMNS = (
     "h_ref_left", "h_ref_right", "h_foot_left", "h_foot_right", "v_foot_left", "v_foot_right",
     "contact_left", "contact_right",
     "pelvis_x", "pelvis_y", "pelvis_z", "pelvis_vx", "pelvis_vy",
-    "command_vx", "command_vy", *metrics.STYLE_COLUMNS,
+    *metrics.COMMAND_COLUMNS, *metrics.STYLE_COLUMNS,
 )
 
 
@@ -138,7 +138,7 @@ def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int,
     values) of `switches`, in time order, the named style and command values (e.g.
     ``{"style.period": 0.72}``) replace the env's, the others staying as they are.
     """
-    policies.check_fits(policy, env.observation_space)
+    policies.check_fits(policy, env.observation_space.shape[0])
     obs, _ = env.reset(seed=seed)
     pending = sorted(switches, key=lambda switch: switch[0])
     done = False

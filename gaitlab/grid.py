@@ -21,6 +21,7 @@ import pandas as pd
 from gaitlab import conditioning, metrics
 from gaitlab import config as config_module
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
+from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, EVAL_OFF_GRID, open_run, write_atomic
 
@@ -37,14 +38,14 @@ GRID_COMMANDS = ((0.6, 0.0), (0.0, 0.3), (-0.4, -0.2))  # m/s
 CLEARANCE_TOLERANCE = 0.02  # m
 PERIOD_TOLERANCE = 0.05  # share of the asked period
 LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
-RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h (the ranges' ends stay inside)
+RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h, then kept inside the range
+MEASURED_DECIMALS = 9  # a measured value is compared with its band at this precision: a value on the band's edge is inside
 
 # A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
 COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
 SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
 
-COMMAND_COLUMNS = tuple(f"command_{key}" for key in COMMAND_KEYS)
-GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *COMMAND_COLUMNS, "episodes", "survival_min", "walks",
+GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS, "episodes", "survival_min", "walks",
                 *metrics.METRIC_KEYS)
 
 
@@ -60,7 +61,7 @@ def grid_points(cfg: Config) -> list[dict[str, float]]:
     command = [getattr(cfg.command, key) for key in COMMAND_KEYS]
     if any(is_range(value) for value in command):
         inside = [c for c in GRID_COMMANDS if all(_inside(v, value) for v, value in zip(c, command))]
-        commands = inside or [tuple(sum(bounds(value)) / 2 for value in command)]
+        commands = inside or [tuple(_midpoint(value) for value in command)]
     else:
         commands = [tuple(command)]
     axes.append([{f"command.{key}": v for key, v in zip(COMMAND_KEYS, c)} for c in commands])
@@ -75,9 +76,10 @@ def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, floa
     for _ in range(count):
         style = conditioning.draw_style(cfg.style, rng)
         command = conditioning.draw_command(cfg.command, rng)
-        values = {**{f"style.{key}": getattr(style, key) for key in STYLE_KEYS},
-                  **{f"command.{key}": value for key, value in zip(COMMAND_KEYS, command)}}
-        points.append({key: round(float(value), RANDOM_POINT_DECIMALS) for key, value in values.items()})
+        drawn = {**{("style", key): getattr(style, key) for key in STYLE_KEYS},
+                 **{("command", key): value for key, value in zip(COMMAND_KEYS, command)}}
+        points.append({f"{group}.{key}": _rounded_inside(value, getattr(getattr(cfg, group), key))
+                       for (group, key), value in drawn.items()})
     return points
 
 
@@ -92,8 +94,8 @@ def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
 
     survived = grid.survival_min >= episode_steps
     tracked = grid.velocity_error <= metrics.WALK_VELOCITY_ERROR
-    clearance = (grid.clearance - grid.clearance_target).abs() <= CLEARANCE_TOLERANCE
-    period = (grid.stride_period - grid.stride_period_target).abs() <= PERIOD_TOLERANCE * grid.stride_period_target
+    clearance = _within(grid.clearance - grid.clearance_target, CLEARANCE_TOLERANCE)
+    period = _within(grid.stride_period - grid.stride_period_target, PERIOD_TOLERANCE * grid.stride_period_target)
     lines = [share(survived, f"survive {episode_steps} steps in every episode"),
              share(tracked, f"velocity error <= {metrics.WALK_VELOCITY_ERROR:g} m/s")
              + f"; median {grid.velocity_error.median():.3f} m/s",
@@ -101,10 +103,13 @@ def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
              share(period, f"stride period within {PERIOD_TOLERANCE:.0%} of the asked")]
     measured = grid.dropna(subset=["double_support_fraction"])
     ratios = measured.style_double_support_ratio
-    slope = np.polyfit(ratios, measured.double_support_fraction, 1)[0] if ratios.nunique() > 1 else math.nan
-    support = f"double-support fraction against Δh/h: slope {slope:+.2f}"
+    support = "double-support fraction against Δh/h: "
+    if ratios.nunique() > 1:
+        support += f"slope {np.polyfit(ratios, measured.double_support_fraction, 1)[0]:+.2f}"
+    else:
+        support += "no slope (measured at fewer than two Δh/h)"
     by_ratio = measured.groupby("style_double_support_ratio").double_support_fraction.mean()
-    if len(by_ratio) <= LISTED_RATIOS:
+    if 0 < len(by_ratio) <= LISTED_RATIOS:
         support += " (" + ", ".join(f"{ratio:g}: {fraction:.3f}" for ratio, fraction in by_ratio.items()) + ")"
     lines.append(support)
     return lines
@@ -122,18 +127,19 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
     rows = []
     for name, (cfg, mean) in single.items():
         command = [getattr(cfg.command, key) for key in COMMAND_KEYS]
-        point = {**metrics.style_columns(cfg.style), **dict(zip(COMMAND_COLUMNS, command))}
+        point = {**metrics.style_columns(cfg.style), **dict(zip(metrics.COMMAND_COLUMNS, command))}
         at = np.logical_and.reduce([np.isclose(grid[column], value) for column, value in point.items()])
         if not at.any():
             continue
         measured = grid[at].iloc[0]
         row = {"policy": name, **point}
         for metric in COMPARED_METRICS:
-            row[f"{metric}_any"], row[f"{metric}_single"] = float(measured[metric]), float(mean[metric])
+            single_value = math.nan if mean[metric] is None else float(mean[metric])  # metrics.json: NaN as null
+            row[f"{metric}_any"], row[f"{metric}_single"] = float(measured[metric]), single_value
             row[f"{metric}_within"] = bool(abs(row[f"{metric}_any"] - row[f"{metric}_single"])
                                            <= SINGLE_STYLE_TOLERANCE * abs(row[f"{metric}_single"]))
         rows.append(row)
-    columns = ["policy", *metrics.STYLE_COLUMNS, *COMMAND_COLUMNS,
+    columns = ["policy", *metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS,
                *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]
     return pd.DataFrame(rows, columns=columns)
 
@@ -150,8 +156,8 @@ class GridEvaluation:
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,
                   checkpoint: Path | str | None = None, off_grid: int | None = None) -> GridEvaluation:
     """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
-    and grid.json (which model it evaluated: path, samples, sha256; the code's version, the points,
-    the `goals` measured).
+    and grid.json (which model it evaluated: path, samples, sha256; the code's version, which points
+    (the grid, or how many drawn), the `goals` measured).
 
     Args:
         run: the run folder (usually a conditioned one: `style=range`, `command=range`).
@@ -167,6 +173,8 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     from gaitlab.evaluate import check_episodes, load_policy_of, provenance, rollouts
 
     check_episodes(episodes)
+    if off_grid is not None and off_grid < 1:
+        raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)
     trained = config_module.load(paths.config)
     policy, source = load_policy_of(paths, trained.train.device, checkpoint)
@@ -201,8 +209,7 @@ def _row(cfg: Config, result: dict) -> dict:
     episodes = result["episodes"]
     return {
         **metrics.style_columns(cfg.style),
-        "command_vx": cfg.command.vx,
-        "command_vy": cfg.command.vy,
+        **{column: getattr(cfg.command, key) for column, key in zip(metrics.COMMAND_COLUMNS, COMMAND_KEYS)},
         "episodes": len(episodes),
         "survival_min": min(e["survival_steps"] for e in episodes),
         "walks": metrics.walks(result, cfg.task.episode_steps),
@@ -213,9 +220,26 @@ def _row(cfg: Config, result: dict) -> dict:
 def _values(value, grid: tuple[float, ...]) -> list[float]:
     if not is_range(value):
         return [float(value)]
-    return [v for v in grid if _inside(v, value)] or [sum(bounds(value)) / 2]
+    return [v for v in grid if _inside(v, value)] or [_midpoint(value)]
+
+
+def _midpoint(value) -> float:
+    return sum(bounds(value)) / 2
 
 
 def _inside(value: float, allowed) -> bool:
     low, high = bounds(allowed)
     return low <= value <= high
+
+
+def _rounded_inside(value: float, allowed) -> float:
+    """A drawn value rounded to RANDOM_POINT_DECIMALS, kept inside its range; a fixed value as it is."""
+    if not is_range(allowed):
+        return float(value)
+    low, high = bounds(allowed)
+    return min(max(round(float(value), RANDOM_POINT_DECIMALS), low), high)
+
+
+def _within(error: pd.Series, tolerance) -> pd.Series:
+    """Whether each error is within ±tolerance, a value on the edge counting as within (not lost to float error)."""
+    return error.abs().round(MEASURED_DECIMALS) <= np.round(tolerance, MEASURED_DECIMALS)

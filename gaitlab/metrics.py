@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from gaitlab import reference
-from gaitlab.config import STYLE_KEYS, StyleConfig, ranged
+from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, StyleConfig, ranged
 from gaitlab.envs.constants import SIDES
 from gaitlab.progress import RECENT_EPISODES
 
@@ -235,8 +235,9 @@ def style_targets(style: StyleConfig) -> dict[str, float]:
     }
 
 
-# The style each step of a steps DataFrame was asked for (a conditioned env draws one per episode).
+# The style and command each step of a steps DataFrame was asked for (a conditioned env draws them per episode).
 STYLE_COLUMNS = tuple(f"style_{key}" for key in STYLE_KEYS)
+COMMAND_COLUMNS = tuple(f"command_{key}" for key in COMMAND_KEYS)
 
 
 def style_columns(style: StyleConfig) -> dict[str, float]:
@@ -264,16 +265,16 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
     values = {
         "survival_steps": len(episode),
         "velocity_error": velocity_error(episode[["pelvis_vx", "pelvis_vy"]].to_numpy(),
-                                         episode[["command_vx", "command_vy"]].to_numpy(), time),
+                                         episode[list(COMMAND_COLUMNS)].to_numpy(), time),
         "period_velocity_error": math.nan if ranged(style) else period_velocity_error(
-            episode[["pelvis_vx", "pelvis_vy"]].to_numpy(), episode[["command_vx", "command_vy"]].to_numpy(), time,
+            episode[["pelvis_vx", "pelvis_vy"]].to_numpy(), episode[list(COMMAND_COLUMNS)].to_numpy(), time,
             style.period),
         "clearance": clearance(height, contact),
         "double_support_fraction": double_support_fraction(contact, time),
         "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
         "final_path_error": final_path_error(episode[["pelvis_x", "pelvis_y"]].to_numpy(),
-                                             episode[["command_vx", "command_vy"]].to_numpy(), time),
+                                             episode[list(COMMAND_COLUMNS)].to_numpy(), time),
         "mean_pelvis_height": mean_pelvis_height(episode["pelvis_z"].to_numpy(), time),
         "peak_lift_speed": peak_lift_speed(foot_velocity, contact, height),
         "peak_drop_speed": peak_drop_speed(foot_velocity, contact, height),

@@ -9,7 +9,6 @@ a summary table of the style metrics.
 from __future__ import annotations
 
 import dataclasses
-import io
 import json
 import math
 import sys
@@ -25,15 +24,13 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
-from gaitlab import metrics, reference
+from gaitlab import metrics, reference, style_map
 from gaitlab.config import GROUPS, Config, StyleConfig, ranged
 from gaitlab.errors import GaitlabError, RunFolderError
-from gaitlab.grid import (CLEARANCE_TOLERANCE, COMPARED_METRICS, PERIOD_TOLERANCE, SINGLE_STYLE_TOLERANCE, goals,
-                          single_style_comparison)
+from gaitlab.figures import save_figure
 from gaitlab.runs import (EVAL_CONFIG, EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status,
                           write_atomic)
 
-FORMATS = ("png", "pdf")
 MARK_INTERVAL_S = 1.8  # s between the marks on the pelvis paths (Fig. 5)
 FOOT_STRIDES = 2  # strides of the longest period shown in every foot-height panel, after the warm-up
 FOOT_PANELS_PER_ROW = 4
@@ -237,63 +234,6 @@ def _legend(fig: Figure, ax, title: Optional[str] = SMOOTHING_NOTE) -> None:
     columns = max(1, min(len(labels), 4, LEGEND_WIDTH // widest))
     fig.legend(handles, labels, loc="outside lower center", ncols=columns, fontsize="small",
                title=title, title_fontsize="small")
-
-
-GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
-# The grid.csv columns the style map reads (a grid written by an older gaitlab may lack others).
-STYLE_MAP_COLUMNS = ("command_vx", "command_vy", "survival_min", "walks", "clearance", "clearance_target",
-                     "stride_period", "stride_period_target", "style_double_support_ratio",
-                     "double_support_fraction", "velocity_error")
-
-
-def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") -> Figure:
-    """The style map of a conditioned policy (eval/grid.csv): asked against measured clearance, stride
-    period and double support, and velocity error, one marker per grid point (shape: command; hollow:
-    some episode fell before `episode_steps`)."""
-    fig = Figure(figsize=(10.0, 8.5), layout="constrained")
-    (clearance, period), (support, velocity) = fig.subplots(2, 2)
-    commands = list(dict.fromkeys(zip(grid.command_vx, grid.command_vy)))
-    survived = (grid.survival_min >= episode_steps).to_numpy()
-    for index, command in enumerate(commands):
-        rows = ((grid.command_vx == command[0]) & (grid.command_vy == command[1])).to_numpy()
-        marker = GRID_COMMAND_MARKERS[index % len(GRID_COMMAND_MARKERS)]
-        label = f"command ({command[0]:g}, {command[1]:g}) m/s"
-        for ax, x, y in ((clearance, "clearance_target", "clearance"), (period, "stride_period_target", "stride_period"),
-                         (support, "style_double_support_ratio", "double_support_fraction"),
-                         (velocity, None, "velocity_error")):
-            xs = np.flatnonzero(rows) if x is None else grid[x].to_numpy()[rows]
-            ys = grid[y].to_numpy(dtype=float)[rows]
-            lasted = survived[rows]
-            ax.plot(xs[lasted], ys[lasted], marker, color=f"C{index}", ms=5, ls="none", label=label)
-            ax.plot(xs[~lasted], ys[~lasted], marker, mfc="none", color=f"C{index}", ms=5, ls="none")
-    _identity(clearance, grid.clearance_target, lambda v: v - CLEARANCE_TOLERANCE, lambda v: v + CLEARANCE_TOLERANCE)
-    clearance.set(xlabel="asked clearance h − Δh (m)", ylabel="measured clearance (m)",
-                  title=f"(a) clearance (band ±{CLEARANCE_TOLERANCE:g} m)")
-    _identity(period, grid.stride_period_target, lambda v: v * (1 - PERIOD_TOLERANCE),
-              lambda v: v * (1 + PERIOD_TOLERANCE))
-    period.set(xlabel="asked period T (s)", ylabel="measured stride period (s)",
-               title=f"(b) stride period (band ±{PERIOD_TOLERANCE:.0%})")
-    ratios = np.linspace(grid.style_double_support_ratio.min(), grid.style_double_support_ratio.max(), 50)
-    support.plot(ratios, reference.double_support_fraction(ratios), color="0.4", lw=1, label="reference's share")
-    support.set(xlabel="asked double-support ratio Δh/h", ylabel="measured double-support fraction",
-                title="(c) double support (line: the reference's, 4 asin(Δh/h) / 2π)")
-    velocity.axhline(metrics.WALK_VELOCITY_ERROR, color="0.4", ls=":", lw=1)
-    velocity.set(xlabel="grid point", ylabel="velocity error (m/s)",
-                 title=f"(d) velocity error (dotted: {metrics.WALK_VELOCITY_ERROR} m/s)")
-    for ax in (clearance, period, support, velocity):
-        ax.grid(alpha=0.3)
-    handles, labels = clearance.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize="small",
-               title=f"hollow: an episode fell before {episode_steps} steps", title_fontsize="small")
-    walking = int(grid.walks.astype(bool).sum())
-    fig.suptitle(f"{title + ': ' if title else ''}style map, {walking} of {len(grid)} grid points walk")
-    return fig
-
-
-def _identity(ax, asked: pd.Series, low, high) -> None:
-    values = np.linspace(float(asked.min()), float(asked.max()), 2)
-    ax.plot(values, values, color="0.4", lw=1)
-    ax.fill_between(values, low(values), high(values), color="0.9", lw=0)
 
 
 def pelvis_paths_figure(episodes: Mapping[str, pd.DataFrame], colors: Optional[Mapping[str, str]] = None) -> Figure:
@@ -687,7 +627,7 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     progress = _read_log(paths.progress, "PPO statistics", [PROGRESS_SAMPLES]).rename(
         columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
-    grid = _read_log(paths.eval / EVAL_GRID, "style map", list(STYLE_MAP_COLUMNS))
+    grid = _read_log(paths.eval / EVAL_GRID, "style map", list(style_map.STYLE_MAP_COLUMNS))
     evaluations = _read_log(paths.evaluations, "evaluations during training",
                             ["timesteps", "wall_s", "walks", *(column for column, _, _ in EVALUATION_PANELS)])
     if episodes.empty and steps is None and grid.empty:
@@ -736,66 +676,34 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     configs = [group.config for group in groups]
     colors = default_colors([group.label for group in groups])  # one color per comparison in every figure
     styles = _distinct_styles(groups)
-    written = _save(reference_figure(styles), folder / "reference_curves") if styles else []
+    written = save_figure(reference_figure(styles), folder / "reference_curves") if styles else []
     curves = {g.label: [r.episodes for r in g.runs if not r.episodes.empty] for g in groups}
     curves = {label: frames for label, frames in curves.items() if frames}
     if curves:
-        written += _save(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
+        written += save_figure(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
     statistics = {g.label: [r.progress for r in g.runs if _has_statistics(r.progress)] for g in groups}
     statistics = {label: frames for label, frames in statistics.items() if frames}
     if statistics:
-        written += _save(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
+        written += save_figure(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
                          folder / "ppo_statistics")
     during = {g.label: [r.evaluations for r in g.runs if not r.evaluations.empty] for g in groups}
     during = {label: frames for label, frames in during.items() if frames}
     if during:
         longest = max(group.config.task.episode_steps for group in groups)
-        written += _save(evaluations_figure(during, longest, colors), folder / "evaluations")
+        written += save_figure(evaluations_figure(during, longest, colors), folder / "evaluations")
     evaluated = {g.label: g.evaluation() for g in groups}
     evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
     if evaluated:
-        written += _save(pelvis_paths_figure(evaluated, colors), folder / "pelvis_paths")
-        written += _save(foot_heights_figure(evaluated, foot_heights_title(configs), colors), folder / "foot_heights")
-    mapped = [run for run in runs if not run.grid.empty]
-    for run in mapped:
-        name = "style_map" if len(mapped) == 1 else f"style_map_{run.paths.root.name}"
-        written += _save(style_map_figure(run.grid, run.config.task.episode_steps, run.paths.root.name), folder / name)
-        measured = "\n".join(f"- {line}" for line in goals(run.grid, run.config.task.episode_steps))
-        write_atomic(folder / f"{name}.md", f"# {run.paths.root.name}: the any-style goals on eval/grid.csv\n\n{measured}\n")
-        written.append(folder / f"{name}.md")
+        written += save_figure(pelvis_paths_figure(evaluated, colors), folder / "pelvis_paths")
+        written += save_figure(foot_heights_figure(evaluated, foot_heights_title(configs), colors), folder / "foot_heights")
+    mapped = {run.paths.root.name: (run.grid, run.config.task.episode_steps) for run in runs if not run.grid.empty}
     single = {_relative(run.paths.root, root): (_evaluated_config(run), run.metrics["mean"]) for run in runs
               if run.grid.empty and run.metrics and not ranged(run.config.style) and not ranged(run.config.command)}
-    for run in mapped if single else []:
-        table = single_style_comparison(run.grid, single)
-        if table.empty:
-            continue
-        name = "style_comparison" if len(mapped) == 1 else f"style_comparison_{run.paths.root.name}"
-        write_atomic(folder / f"{name}.csv", table.to_csv(index=False))
-        write_atomic(folder / f"{name}.md", style_comparison_markdown(table, run.paths.root.name))
-        written += [folder / f"{name}.md", folder / f"{name}.csv"]
+    written += style_map.save_style_maps(mapped, single, folder)
     table = summary_table(groups, root)
     write_atomic(folder / "summary.csv", table.to_csv(index=False))
     write_atomic(folder / "summary.md", summary_markdown(table))
     return [*written, folder / "summary.md", folder / "summary.csv"]
-
-
-def style_comparison_markdown(table: pd.DataFrame, conditioned: str) -> str:
-    """`single_style_comparison` as Markdown: each metric as "conditioned / fixed-style", marked when
-    the conditioned policy is not within the tolerance."""
-    header = ["fixed-style policy", "style (h − Δh, Δh/h, T)", "command (m/s)",
-              "survival steps", "velocity error (m/s)", "clearance (m)", "stride period (s)"]
-    lines = [f"# {conditioned} at the fixed-style policies' points", "",
-             f"Each cell: {conditioned} / the fixed-style policy; ✗ where the first is not within "
-             f"{SINGLE_STYLE_TOLERANCE:.0%} of the second.", "",
-             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in table.itertuples(index=False):
-        cells = [row.policy, f"{row.style_clearance:g}, {row.style_double_support_ratio:g}, {row.style_period:g}",
-                 f"{row.command_vx:g}, {row.command_vy:g}"]
-        for metric in COMPARED_METRICS:
-            mark = "" if getattr(row, f"{metric}_within") else " ✗"
-            cells.append(f"{getattr(row, f'{metric}_any'):.3g} / {getattr(row, f'{metric}_single'):.3g}{mark}")
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
 
 
 def _evaluated_config(run: RunData) -> Config:
@@ -815,7 +723,7 @@ def _distinct_styles(groups: Sequence[Comparison]) -> dict[str, StyleConfig]:
     styles: dict[str, StyleConfig] = {}
     for group in groups:
         style = group.config.style
-        if config_module.ranged(style):
+        if ranged(style):
             continue  # a conditioned run's style is a range: no one reference to draw
         if style not in styles.values():
             styles[group.label if style.name in styles else style.name] = style
@@ -833,18 +741,7 @@ def save_snapshot_strip(snapshots: Sequence[Path], titles: Sequence[str], stem: 
         axis.imshow(image)
         axis.set_axis_off()
         axis.set_title(title, fontsize=9)
-    return _save(fig, stem)
-
-
-def _save(fig: Figure, stem: Path) -> list[Path]:
-    paths = []
-    for extension in FORMATS:
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format=extension, dpi=150)
-        path = stem.with_suffix(f".{extension}")
-        write_atomic(path, buffer.getvalue())
-        paths.append(path)
-    return paths
+    return save_figure(fig, stem)
 
 
 def _warn(message: str) -> None:

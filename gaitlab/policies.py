@@ -25,6 +25,8 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
+from gaitlab.config import load as load_config
+from gaitlab.envs.cassie import observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import (BEST_EVALUATION, RunPaths, checkpoints, folder_written_beside, open_run, truncate_csv,
                           write_atomic)
@@ -81,10 +83,10 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
     raise RunFolderError(f"{path}: no {MODEL_FILE} or readable checkpoint in it yet")
 
 
-def check_fits(policy: ActorCriticPolicy, observation_space) -> None:
-    """One line if the policy observes another number of values than the env gives (e.g. a
+def check_fits(policy: ActorCriticPolicy, given: int) -> None:
+    """One line if the policy observes another number of values than the env gives, `given` (e.g. a
     style-conditioned policy in an env of one fixed style: style.observed differs)."""
-    wanted, given = policy.observation_space.shape[0], observation_space.shape[0]
+    wanted = policy.observation_space.shape[0]
     if wanted == given:
         return
     why = ("a policy of one fixed style does not observe a style (this config has style.observed=true)"
@@ -114,8 +116,9 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -
             as the policy alone with the run's config, and shipped.json naming the file.
 
     Raises:
-        RunFolderError: no such run, a run without best/, a model file that is not a policy, a
-            target that exists or cannot be written.
+        RunFolderError: no such run, a run without best/, a model file that is not a policy or not
+            under the run's folder, a target that exists or cannot be written.
+        ConfigError: a model whose observation size does not fit the run's config.
     """
     source = open_run(run)
     best = RunPaths(source.best)
@@ -123,12 +126,16 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -
         raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
     if model is not None and not Path(model).is_file():
         raise RunFolderError(f"{model}: no such model file")
+    if model is not None and not Path(model).resolve().is_relative_to(source.root.resolve()):
+        raise RunFolderError(f"{model}: not a model file of {source.root}; ship it from its own run")
     target = Path(target)
     if target.exists():
         raise RunFolderError(f"{target} exists already; remove it or choose another folder")
     policy, origin = _load_file(Path(model) if model is not None else best.model, "cpu")
     if origin.timesteps is None:
         raise RunFolderError(f"{origin.path}: a policy file without its samples; not one that training kept")
+    if model is not None:
+        check_fits(policy, observation_size(load_config(source.config)))
     with folder_written_beside(target) as partial:
         if model is None:
             for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):

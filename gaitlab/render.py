@@ -21,7 +21,7 @@ import numpy as np
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import errors, metrics, plots
-from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, is_range, override_key
+from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range, override_key
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import open_run, write_atomic
@@ -30,7 +30,7 @@ VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"
 MAX_SNAPSHOTS = 4
 STRIP_STEM = "styles_strip"
-ASKED_COLUMNS = (*metrics.STYLE_COLUMNS, "command_vx", "command_vy")  # of a steps row
+ASKED_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS)  # of a steps row
 
 
 def render(
@@ -56,9 +56,9 @@ def render(
             ``task.episode_steps=200`` for a shorter video.
         out: the folder to write; RUN/render by default.
         schedule: (seconds, overrides) pairs: from that time in the episode on, the style and
-            command of the run's config with `overrides` and those overrides, e.g.
-            ``[(6.0, ["style.clearance=0.2"])]``; for a conditioned run, one policy walking several
-            styles in turn.
+            command are the run's config's with `overrides`, then each switch's overrides so far
+            applied in turn, e.g. ``[(6.0, ["style.clearance=0.2"])]``; for a conditioned run, one
+            policy walking several styles in turn.
 
     Returns:
         The video's path, then the snapshots'.
@@ -127,7 +127,8 @@ def scheduled_snapshot_steps(height: np.ndarray, contact: np.ndarray, starts: Se
 # --- in this process ------------------------------------------------------------------------------
 
 
-def _render_here(run: Path | str, seed: int, overrides, out: Path | str | None, schedule) -> list[Path]:
+def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path | str | None,
+                 schedule: Sequence[tuple[float, Sequence[str]]]) -> list[Path]:
     # Imports MuJoCo, so only after MUJOCO_GL is settled.
     from gaitlab.policies import load_policy
 
@@ -162,7 +163,7 @@ def snapshot_title(row: dict[str, Any]) -> str:
             f"v ({row['command_vx']:.2f}, {row['command_vy']:.2f}) m/s")
 
 
-def _switches(config_path: Path, cfg, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
+def _switches(config_path: Path, cfg: Config, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
     """The values each switch of `schedule` sets, checked (e.g. against a conditioned run's ranges)
     before minutes of rendering. Switches add up: a key keeps its value until a later switch changes it."""
     if schedule and cfg.task.resample_every:

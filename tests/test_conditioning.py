@@ -17,7 +17,7 @@ from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
 from gaitlab.grid import goals, grid_points, random_points, single_style_comparison
-from gaitlab.plots import style_comparison_markdown
+from gaitlab.style_map import style_comparison_markdown
 from tests.helpers import TINY
 
 RANGED = ["sim=paper", "style=range", "command=range"]
@@ -45,6 +45,14 @@ def test_the_default_ranges_hold_the_papers_styles_and_commands():
             assert low < getattr(command, key) < high, (option, key)
 
 
+def test_the_observed_style_maps_the_default_range_to_unit_range():
+    style = compose(["style=range"]).style
+    ends = np.array([config.bounds(getattr(style, key)) for key in config.STYLE_KEYS]).T  # [lows, highs]
+    low, high = (dataclasses.replace(style, **dict(zip(config.STYLE_KEYS, end))) for end in ends)
+    np.testing.assert_allclose(conditioning.style_observation(low), -1.0)
+    np.testing.assert_allclose(conditioning.style_observation(high), 1.0)
+
+
 @pytest.mark.parametrize("override, fragment", [
     ("style.clearance=[0.2,0.1]", "style.clearance=[0.2, 0.1]: an empty range"),
     ("style.clearance=[0.1]", "a range is [low, high], two numbers"),
@@ -70,6 +78,7 @@ def test_each_episode_draws_its_style_and_command_within_the_ranges_and_observes
             low, high = config.bounds(getattr(cfg.style, key))
             assert low <= getattr(style, key) <= high
         assert cfg.command.vx[0] <= command[0] <= cfg.command.vx[1]
+        assert cfg.command.vy[0] <= command[1] <= cfg.command.vy[1]
         assert obs.shape == (OBS_SIZE + 3,)
         np.testing.assert_allclose(obs[41:43], command, rtol=1e-6)
         asked = np.array([style.clearance, style.double_support_ratio, style.period])
@@ -188,20 +197,32 @@ def test_points_off_the_grid_are_drawn_inside_the_ranges_the_same_for_a_seed():
         assert low <= min(values) and max(values) <= high and max(values) - min(values) > 0.8 * (high - low), key
 
 
+def test_points_drawn_from_a_range_with_finer_ends_than_the_rounding_stay_inside_it():
+    cfg = compose([*RANGED, "style.clearance=[0.0805,0.0815]"])
+    assert {p["style.clearance"] for p in random_points(cfg, 30)} <= {0.0805, 0.081, 0.0815}
+
+
+def test_goals_without_two_measured_ratios_say_so_instead_of_a_slope():
+    grid = pd.DataFrame({"survival_min": [600], "velocity_error": [0.05], "clearance": [0.12],
+                         "clearance_target": [0.12], "stride_period": [0.84], "stride_period_target": [0.84],
+                         "style_double_support_ratio": [0.2], "double_support_fraction": [math.nan]})
+    assert goals(grid, 600)[4] == "double-support fraction against Δh/h: no slope (measured at fewer than two Δh/h)"
+
+
 def test_goals_count_the_points_that_meet_each_goal():
     grid = pd.DataFrame({
         "survival_min": [600, 600, 599, 600],
         "velocity_error": [0.05, 0.1, 0.02, 0.3],
-        "clearance": [0.12, 0.141, 0.2, math.nan], "clearance_target": [0.12, 0.12, 0.2, 0.2],
-        "stride_period": [0.84, 0.80, 0.7, 0.756], "stride_period_target": [0.84, 0.84, 0.72, 0.72],
+        "clearance": [0.12, 0.141, 0.22, math.nan], "clearance_target": [0.12, 0.12, 0.2, 0.2],
+        "stride_period": [0.84, 0.80, 0.76, 0.756], "stride_period_target": [0.84, 0.84, 0.72, 0.72],
         "style_double_support_ratio": [0.2, 0.2, 0.3, 0.3],
         "double_support_fraction": [0.1, 0.2, 0.3, math.nan],
     })
     lines = goals(grid, 600)
     assert lines[0].endswith(": 3 of 4 points (75%)")
     assert lines[1] == "velocity error <= 0.1 m/s: 3 of 4 points (75%); median 0.075 m/s"
-    assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss
-    assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.80 of 0.84 is 4.8 % off; 0.756 of 0.72 is 5 %
+    assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss; 0.02 m off is within
+    assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.76 of 0.72 is 5.6 % off; 4.8 % and exactly 5 % are within
     assert lines[4] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
 
 
@@ -295,7 +316,7 @@ def test_render_switches_add_up_and_are_checked_before_rendering(tmp_path):
         render._switches(path, load(path, ["task.resample_every=100"]), [], schedule)
 
 
-def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
+def test_conditioned_training_eval_at_a_point_grid_style_map_and_comparison(tmp_path, trained_run):
     runner = CliRunner()
     root = tmp_path / "runs"
     trained = runner.invoke(app, ["train", *TINY, "style=range", "command=range", "train.total_timesteps=2048",
@@ -346,3 +367,14 @@ def test_conditioned_training_eval_at_a_point_grid_and_style_map(tmp_path):
     assert (run / "plots" / "style_map.png").is_file()
     assert "- survive 30 steps in every episode:" in (run / "plots" / "style_map.md").read_text()
     assert not (run / "plots" / "reference_curves.png").exists()  # a range has no one reference
+
+    # Beside an evaluated fixed-style policy of a grid point, the folder's plot compares the two there.
+    fixed = shutil.copytree(trained_run, root / "paper-forward")
+    assert runner.invoke(app, ["eval", str(fixed), "--episodes", "1"]).exit_code == 0
+    compared = runner.invoke(app, ["plot", str(root)])  # where the fixed-style policy fell, its metrics are null
+    assert compared.exit_code == 0, compared.output
+    table = pd.read_csv(root / "plots" / "style_comparison.csv")
+    assert table.policy.tolist() == ["paper-forward"]
+    assert table[["style_clearance", "style_double_support_ratio", "style_period", "command_vx"]].values.tolist() \
+        == [[0.12, 0.2, 0.84, 0.6]]
+    assert "| paper-forward |" in (root / "plots" / "style_comparison.md").read_text()

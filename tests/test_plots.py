@@ -211,3 +211,12 @@ def test_shipped_policies_are_labelled_by_their_folders(trained_run, tmp_path):
         RunPaths(_variant(trained_run, policies / name, overrides)).status.unlink()
     runs = [plots.load_run(paths) for paths in plots.find_runs(policies)]
     assert [group.label for group in plots.comparisons(runs)] == ["high-steps", "slow-steps"]
+
+
+def test_a_figure_named_after_a_run_with_dots_keeps_its_whole_name(tmp_path):
+    snapshot = tmp_path / "snapshot.png"
+    iio.imwrite(snapshot, np.zeros((8, 12, 3), dtype=np.uint8))
+    stem = tmp_path / "style_map_range-range-none-seed0-period0.84"  # such names come from style.period=0.84
+    written = plots.save_snapshot_strip([snapshot, snapshot], ["a", "b"], stem)
+    assert sorted(path.name for path in written) == [f"{stem.name}.pdf", f"{stem.name}.png"]
+    assert all(path.is_file() for path in written)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import gaitlab
-from gaitlab import policies, runs
-from gaitlab.errors import RunFolderError
+from gaitlab import config, policies, runs
+from gaitlab.errors import ConfigError, RunFolderError
 
 
 def _actions(policy, seed=0):
@@ -87,3 +87,10 @@ def test_ship_another_model_file_of_the_run_as_the_policy_alone(tiny_run, tmp_pa
     with pytest.raises(RunFolderError, match="no such model file"):
         policies.ship(tiny_run, tmp_path / "missing", model=tmp_path / "nothing.zip")
     assert not (tmp_path / "missing").exists()
+    foreign = shutil.copy(run.model, tmp_path / "foreign.zip")  # another run's file would get this run's config
+    with pytest.raises(RunFolderError, match="not a model file of"):
+        policies.ship(tiny_run, tmp_path / "foreign", model=foreign)
+    config.save(config.load(run.config, ["style=range"], allow_groups=True), run.config)
+    with pytest.raises(ConfigError, match="the policy observes 43 values, the env of this config gives 46"):
+        policies.ship(tiny_run, tmp_path / "unfit", model=run.model)
+    assert not (tmp_path / "foreign").exists() and not (tmp_path / "unfit").exists()
