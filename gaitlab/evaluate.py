@@ -7,11 +7,13 @@ own, with any overrides).
 
 from __future__ import annotations
 
+import contextlib
 import io
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Sequence
 
 import pandas as pd
+import torch
 from stable_baselines3.common.policies import BasePolicy
 
 import gaitlab
@@ -142,14 +144,27 @@ def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int,
     obs, _ = env.reset(seed=seed)
     pending = sorted(switches, key=lambda switch: switch[0])
     done = False
-    while not done:
-        while pending and env.time >= pending[0][0] - 1e-9:
-            env.switch(*conditioning.with_values(env.style, env.command, pending.pop(0)[1]))
-            obs = env.observation()
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-        yield _record(env, info)
+    with _one_torch_thread():
+        while not done:
+            while pending and env.time >= pending[0][0] - 1e-9:
+                env.switch(*conditioning.with_values(env.style, env.command, pending.pop(0)[1]))
+                obs = env.observation()
+            action, _ = policy.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            yield _record(env, info)
+
+
+@contextlib.contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """One observation per step is too small to split over threads: with torch's default (all
+    cores), two evaluations side by side on 2 cores ran 16 times slower (docs/performance.md)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 def _record(env: CassieSineEnv, info: dict[str, Any]) -> dict[str, Any]:

@@ -12,7 +12,7 @@ from gaitlab import metrics, reference
 from gaitlab.cli import app
 from gaitlab.config import compose, load
 from gaitlab.errors import RunFolderError
-from gaitlab.evaluate import STEP_COLUMNS, evaluate
+from gaitlab.evaluate import STEP_COLUMNS, episode_records, evaluate
 from gaitlab.runs import RunPaths
 from gaitlab.runs import checkpoints
 from gaitlab.train import train
@@ -105,3 +105,22 @@ def test_cli_eval_errors_are_one_line_with_exit_code_2(tiny_run, args, message):
     result = CliRunner().invoke(app, [arg.format(run=tiny_run) for arg in args])
     assert result.exit_code == 2
     assert result.stderr.count("\n") == 1 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_an_episode_runs_the_policy_on_one_torch_thread_and_gives_the_threads_back(tiny_run, env):
+    import torch
+
+    from gaitlab import policies
+
+    policy, _ = policies.load(RunPaths(tiny_run).model)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        records = episode_records(env, policy, seed=0)
+        next(records)
+        assert torch.get_num_threads() == 1  # two evaluations side by side would fight over the cores
+        for _ in records:
+            pass
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
