@@ -176,9 +176,8 @@ def _record(env: CassieSineEnv, info: dict[str, Any]) -> dict[str, Any]:
             row[f"{quantity}_{side}"] = value.item()
     x, y, z = env.pelvis_position()
     vx, vy = env.pelvis_velocity()[:2]
-    command_vx, command_vy = info["command"]
-    row.update(pelvis_x=x, pelvis_y=y, pelvis_z=z, pelvis_vx=vx, pelvis_vy=vy,
-               command_vx=command_vx, command_vy=command_vy)
+    row.update(pelvis_x=x, pelvis_y=y, pelvis_z=z, pelvis_vx=vx, pelvis_vy=vy)
+    row.update(zip(metrics.COMMAND_COLUMNS, info["command"]))
     row.update(metrics.style_columns(info["style"]))
     return row
 
