@@ -20,6 +20,8 @@ task:
   resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode
   stepping_pose: 0.0           # rad: each hip pitch spread by this at reset, the foot that swings first behind
                                # (Sec. IV-A's stepping pose, not in the authors' code); 0 = the standing pose
+  observe_path_offset: false   # true: 2 more observations, the commanded path's x-y minus the pelvis's (m), so
+                               # the policy sees the drift that eq. 9 terminates on (the paper's observes no position)
 
 train:
   total_timesteps: 5000000     # the recipe first walked at 2.1-2.4 M samples in 3 seeds (docs/results.md); the authors': 4e7

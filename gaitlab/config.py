@@ -168,6 +168,7 @@ class TaskConfig:
     penalize_vertical_velocity: bool = MISSING
     resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode
     stepping_pose: float = 0.0  # rad of hip pitch each leg is spread at reset, the next swing foot behind; 0: standing
+    observe_path_offset: bool = False  # also observe the commanded path's x-y offset from the pelvis (m); False: the paper's
 
 
 @dataclass

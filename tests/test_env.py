@@ -160,6 +160,22 @@ def test_straying_from_the_commanded_path_terminates(model):
     assert not terminated
 
 
+@pytest.mark.parametrize("style", ["paper", "range"])
+def test_the_path_offset_option_observes_the_commanded_path_minus_the_pelvis(model, style):
+    env = CassieSineEnv(compose(["sim=paper", f"style={style}", "task.observe_path_offset=true"]), model=model)
+    obs, _ = env.reset(seed=0)
+    size = 46 if style == "range" else 43  # the offset comes after the observed style's 3
+    assert obs.shape == (size + 2,)
+    np.testing.assert_allclose(obs[size:], [0.0, 0.0], atol=1e-6)  # the pelvis starts on the path
+    env.data.qpos[0:2] = [-0.5, 0.2]
+    mujoco.mj_forward(env.model, env.data)
+    obs, *_ = env.step(np.zeros(10))
+    pelvis = env.pelvis_position()
+    # The path is [0.6 t, 0] after one 0.03 s step of the forward command.
+    np.testing.assert_allclose(obs[size:], [0.018 - pelvis[0], -pelvis[1]], atol=1e-6)
+    assert obs[size] > 0.5 and obs[size + 1] < -0.15
+
+
 def test_truncated_target_option_reproduces_the_authors_bug(model):
     terminated, info = _tracking_case(model, -1.19, truncate=True)
     np.testing.assert_allclose(info["target_pos"], [0.0, 0.0, 1.0])

@@ -17,14 +17,17 @@ from gaitlab.envs.robot import CassieLayout, build_model, instability_count
 
 OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
 ACTION_SIZE = 10
+PATH_OFFSET_SIZE = 2  # [x, y] of the commanded path minus the pelvis's, where `task.observe_path_offset`
 
 # Why an episode ended early; "" while it runs or when it was truncated.
 PELVIS_HEIGHT, TRACKING, UNSTABLE = "pelvis_height", "tracking", "unstable"
 
 
 def observation_size(cfg: Config) -> int:
-    """The paper's 43 observations, plus the style's for a style-conditioned policy (`style.observed`)."""
-    return OBS_SIZE + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
+    """The paper's 43 observations, plus the style's for a style-conditioned policy (`style.observed`)
+    and the path offset's where the task observes it (`task.observe_path_offset`)."""
+    return (OBS_SIZE + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
+            + (PATH_OFFSET_SIZE if cfg.task.observe_path_offset else 0))
 
 
 class CassieSineEnv(gym.Env):
@@ -35,7 +38,9 @@ class CassieSineEnv(gym.Env):
     leaves [0.6, 1.2] m, strays from the commanded path (eq. 9) or the physics diverges.
 
     Where the config's style or command holds ranges, each episode draws its own (gaitlab.conditioning);
-    `style` and `command` are the episode's, and `switch` changes them mid-episode.
+    `style` and `command` are the episode's, and `switch` changes them mid-episode. The observation
+    grows by the style (`style.observed`) and the offset from the commanded path
+    (`task.observe_path_offset`): `observation_size`.
 
     Args:
         config: the composed config; None composes the defaults.
@@ -310,8 +315,12 @@ class CassieSineEnv(gym.Env):
         obs[39] = math.sin(phase)
         obs[40] = math.cos(phase)
         obs[41:43] = self.command
+        end = OBS_SIZE
         if self.config.style.observed:
-            obs[OBS_SIZE:] = conditioning.style_observation(self.style)
+            end += conditioning.STYLE_OBSERVATION_SIZE
+            obs[OBS_SIZE:end] = conditioning.style_observation(self.style)
+        if self.config.task.observe_path_offset:
+            obs[end:end + PATH_OFFSET_SIZE] = self._path() - self.pelvis_position()[:2]
 
     def _accumulate(self, terms: dict[str, Any]) -> None:
         for key in self._sums:

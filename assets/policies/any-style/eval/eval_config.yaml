@@ -14,7 +14,7 @@ ablation:
   performance_weight: 0.5
   normalize_imitation: true
 ppo:
-  name: stable
+  name: conditioned
   n_steps: 256
   batch_size: 1024
   n_epochs: 5
@@ -84,9 +84,10 @@ task:
   penalize_vertical_velocity: false
   resample_every: null
   stepping_pose: 0.0
+  observe_path_offset: true
 train:
-  total_timesteps: 9437184
-  seed: 0
+  total_timesteps: 6291456
+  seed: 2
   n_envs: 16
   threads: 1
   torch_threads: 1
@@ -97,5 +98,5 @@ train:
   eval_episodes: 10
   device: cpu
 run:
-  name: any-style-half2M-seed0-to9M
+  name: any-style-pathobs-seed2
   root: assets/conditioned
