@@ -316,8 +316,8 @@ class PeriodicEvaluation(BaseCallback):
         if score > self.best:
             self.best = score
             self._keep_best(row, result)
-        self.progress.evaluation(f"eval {row['survival_steps']:.0f}/{self.cfg.task.episode_steps} steps, "
-                                 f"{mean['velocity_error']:.2f} m/s{' walks' if walked else ''}")
+        self.progress.evaluation(evaluation_summary(mean, float(steps["style_period"].mean()),
+                                                    self.cfg.task.episode_steps, walked))
         if self.cfg.train.stop_after_walking and self.streak >= self.cfg.train.stop_after_walking:
             self._stop = True
 
@@ -328,6 +328,16 @@ class PeriodicEvaluation(BaseCallback):
         save_policy(self.model.policy, best.model, self.num_timesteps)
         config_module.save(self.cfg, best.config)
         write_atomic(best.root / BEST_EVALUATION, metrics.to_json({"evaluation": row, **result}))
+
+
+def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps: int, walked: bool) -> str:
+    """The progress line's account of an evaluation (`mean`: metrics.summarize's means). It shows
+    the stride period beside the asked one, so that a gait that steps at another rhythm (twice per
+    period, say) shows while training, not only in a later evaluation."""
+    text = f"eval {mean['survival_steps']:.0f}/{episode_steps} steps, {mean['velocity_error']:.2f} m/s"
+    if math.isfinite(mean["stride_period"]):
+        text += f", stride {mean['stride_period']:.2f} s of {asked_period:.2f}"
+    return text + (" walks" if walked else "")
 
 
 def best_timesteps(run: RunPaths) -> int | None:

@@ -39,6 +39,14 @@ def test_the_best_policy_walks_first_then_tracks_the_command_best(better, worse)
     assert callbacks._score(*better) > callbacks._score(*worse)
 
 
+def test_the_progress_line_shows_the_stride_period_beside_the_asked_one():
+    mean = {"survival_steps": 600.0, "velocity_error": 0.0812, "stride_period": 0.3125}
+    assert callbacks.evaluation_summary(mean, 0.84, 600, walked=True) == "eval 600/600 steps, 0.08 m/s, stride 0.31 s of 0.84 walks"
+    # no complete stride yet: no stride period to show
+    fallen = {**mean, "survival_steps": 41.6, "stride_period": float("nan")}
+    assert callbacks.evaluation_summary(fallen, 0.84, 600, walked=False) == "eval 42/600 steps, 0.08 m/s"
+
+
 def test_walks_needs_every_episode_to_last_and_a_small_velocity_error():
     def result(survivals, error):
         return {"episodes": [{"survival_steps": s} for s in survivals], "mean": {"velocity_error": error}}
