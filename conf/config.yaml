@@ -20,6 +20,8 @@ task:
   resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode
   stepping_pose: 0.0           # rad: each hip pitch spread by this at reset, the foot that swings first behind
                                # (Sec. IV-A's stepping pose, not in the authors' code); 0 = the standing pose
+  max_velocity_scale: null     # m/s: eq. 5 divides the velocity error by s^2, s = max(0.1, |v_c|/sqrt 2); a value caps
+                               # s, so sway weighs as much at a fast command as at a slow one; null = the paper's
   observe_path_offset: false   # true: 2 more observations, the commanded path's x-y minus the pelvis's (m), so
                                # the policy sees the drift that eq. 9 terminates on (the paper's observes no position)
 

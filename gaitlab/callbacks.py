@@ -333,8 +333,11 @@ class PeriodicEvaluation(BaseCallback):
 def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps: int, walked: bool) -> str:
     """The progress line's account of an evaluation (`mean`: metrics.summarize's means). It shows
     the stride period beside the asked one, so that a gait that steps at another rhythm (twice per
-    period, say) shows while training, not only in a later evaluation."""
-    text = f"eval {mean['survival_steps']:.0f}/{episode_steps} steps, {mean['velocity_error']:.2f} m/s"
+    period, say) shows while training, not only in a later evaluation. Either is left out until it
+    is measured (no step past the warm-up, no complete stride)."""
+    text = f"eval {mean['survival_steps']:.0f}/{episode_steps} steps"
+    if math.isfinite(mean["velocity_error"]):
+        text += f", {mean['velocity_error']:.2f} m/s"
     if math.isfinite(mean["stride_period"]):
         text += f", stride {mean['stride_period']:.2f} s of {asked_period:.2f}"
     return text + (" walks" if walked else "")

@@ -168,6 +168,7 @@ class TaskConfig:
     penalize_vertical_velocity: bool = MISSING
     resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode
     stepping_pose: float = 0.0  # rad of hip pitch each leg is spread at reset, the next swing foot behind; 0: standing
+    max_velocity_scale: Optional[float] = None  # m/s: ceiling on eq. 5's velocity scale; None: none, the paper's
     observe_path_offset: bool = False  # also observe the commanded path's x-y offset from the pelvis (m); False: the paper's
 
 
@@ -400,6 +401,8 @@ def validate(cfg: Config) -> None:
              cfg.task.resample_every, "must be a positive number of control steps, or null for once per episode")
     _require(0 <= cfg.task.stepping_pose <= 0.4, "task.stepping_pose", cfg.task.stepping_pose,
              "must be in [0, 0.4] rad of hip pitch (0: the standing pose)")
+    _require(cfg.task.max_velocity_scale is None or cfg.task.max_velocity_scale > 0, "task.max_velocity_scale",
+             cfg.task.max_velocity_scale, "must be a positive speed in m/s, or null for the paper's scale")
     for key in ("total_timesteps", "n_envs", "checkpoint_every"):
         value = getattr(cfg.train, key)
         _require(value > 0, f"train.{key}", value, "must be a positive integer")

@@ -34,11 +34,16 @@ def normalized_imitation(nominal: np.ndarray | float) -> np.ndarray | float:
 
 
 def velocity_penalty(
-    pelvis_velocity: np.ndarray, command: np.ndarray, penalize_vertical: bool = False
+    pelvis_velocity: np.ndarray,
+    command: np.ndarray,
+    penalize_vertical: bool = False,
+    max_scale: float | None = None,
 ) -> np.ndarray | float:
     """p_v (eq. 5) from the pelvis world velocity [vx, vy, vz] (m/s) and the command [vx, vy].
 
-    With `penalize_vertical`, vz^2 joins the error, as in the authors' code.
+    The error is divided by s^2, s = max(0.1 m/s, |v_c| / sqrt 2). With `penalize_vertical`, vz^2
+    joins the error, as in the authors' code. With `max_scale` (m/s; not in the paper), s is at
+    most that, so a fast command's error weighs as much as a slow one's.
     """
     velocity = np.asarray(pelvis_velocity)
     command = np.asarray(command)
@@ -46,6 +51,8 @@ def velocity_penalty(
     if penalize_vertical:
         error = error + velocity[..., 2] ** 2
     scale = np.maximum(MIN_VELOCITY_SCALE**2, 0.5 * np.sum(command**2, axis=-1))
+    if max_scale is not None:
+        scale = np.minimum(scale, max_scale**2)
     return error / scale
 
 

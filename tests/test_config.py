@@ -71,6 +71,7 @@ def test_fields_are_overridable_and_typed():
     ("command.vx=nan", "command.vx=nan: must be a finite number"),
     ("command.vx=fast", "command.vx"),
     ("task.stepping_pose=-0.1", "task.stepping_pose=-0.1: must be in [0, 0.4] rad"),
+    ("task.max_velocity_scale=0", "task.max_velocity_scale=0.0: must be a positive speed"),
     ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
     ("train.n_envs=-2", "train.n_envs=-2"),
     ("robot.mjcf=/no/such/cassie.xml", "robot.mjcf=/no/such/cassie.xml: must be an existing MJCF file"),

@@ -35,6 +35,12 @@ def test_velocity_penalty_by_hand():
     # The authors' code also counts vz^2, only when asked.
     assert reward.velocity_penalty([0.6, 0.0, 0.3], [0.6, 0.0]) == pytest.approx(0.0)
     assert reward.velocity_penalty([0.6, 0.0, 0.3], [0.6, 0.0], penalize_vertical=True) == pytest.approx(0.09 / 0.18)
+    # A ceiling on the scale (not in the paper) weighs a fast command's error as a slow one's ...
+    assert reward.velocity_penalty([0.3, 0.0, 0.0], [0.6, 0.0], max_scale=0.1) == pytest.approx(0.09 / 0.01)
+    assert reward.velocity_penalty([0.3, 0.0, 0.0], [0.6, 0.0], max_scale=0.2) == pytest.approx(0.09 / 0.04)
+    # ... and leaves a command whose scale is below it as it was.
+    assert reward.velocity_penalty([0.1, 0.0, 0.0], [0.1, 0.0], max_scale=0.2) == pytest.approx(0.0)
+    assert reward.velocity_penalty([0.0, 0.0, 0.0], [0.2, 0.0], max_scale=0.2) == pytest.approx(0.04 / 0.02)
 
 
 def test_orientation_penalty_by_hand():
@@ -145,3 +151,19 @@ def test_authors_vertical_velocity_option_changes_only_performance(model):
     np.testing.assert_allclose(b["r_performance"] - a["r_performance"],
                                0.75 * (math.exp(-(error + vz**2) / 0.18) - math.exp(-error / 0.18)), atol=1e-12)
     assert a["r_imitation_nominal"] == b["r_imitation_nominal"]
+
+
+def test_velocity_scale_ceiling_option_changes_only_performance(model):
+    plain = CassieSineEnv(compose(["sim=paper"]), model=model)
+    capped = CassieSineEnv(compose(["sim=paper", "task.max_velocity_scale=0.1"]), model=model)
+    for environment in (plain, capped):
+        environment.reset(seed=3)
+    action = np.full(10, 0.2)
+    _, _, _, _, a = plain.step(action)
+    _, _, _, _, b = capped.step(action)
+    vx, vy, _ = plain.data.qvel[:3]
+    error = (vx - 0.6) ** 2 + vy**2  # the forward command, 0.6 m/s: the paper's scale is 0.18, the cap's 0.01
+    np.testing.assert_allclose(b["r_performance"] - a["r_performance"],
+                               0.75 * (math.exp(-error / 0.01) - math.exp(-error / 0.18)), atol=1e-12)
+    assert a["r_imitation_nominal"] == b["r_imitation_nominal"]
+    assert a["r_regularization"] == b["r_regularization"]

@@ -39,12 +39,15 @@ def test_the_best_policy_walks_first_then_tracks_the_command_best(better, worse)
     assert callbacks._score(*better) > callbacks._score(*worse)
 
 
-def test_the_progress_line_shows_the_stride_period_beside_the_asked_one():
+def test_the_progress_line_shows_the_stride_period_beside_the_asked_one_once_measured():
     mean = {"survival_steps": 600.0, "velocity_error": 0.0812, "stride_period": 0.3125}
     assert callbacks.evaluation_summary(mean, 0.84, 600, walked=True) == "eval 600/600 steps, 0.08 m/s, stride 0.31 s of 0.84 walks"
     # no complete stride yet: no stride period to show
     fallen = {**mean, "survival_steps": 41.6, "stride_period": float("nan")}
     assert callbacks.evaluation_summary(fallen, 0.84, 600, walked=False) == "eval 42/600 steps, 0.08 m/s"
+    # fallen within the warm-up: no velocity error either
+    early = {**fallen, "velocity_error": float("nan")}
+    assert callbacks.evaluation_summary(early, 0.84, 600, walked=False) == "eval 42/600 steps"
 
 
 def test_walks_needs_every_episode_to_last_and_a_small_velocity_error():

@@ -287,7 +287,8 @@ class CassieSineEnv(gym.Env):
         imitation = float(reward.imitation(nominal, cfg.ablation))
         velocity = self.pelvis_velocity()
         performance = float(reward.performance(
-            reward.velocity_penalty(velocity[:3], self.command, cfg.task.penalize_vertical_velocity),
+            reward.velocity_penalty(velocity[:3], self.command, cfg.task.penalize_vertical_velocity,
+                                    cfg.task.max_velocity_scale),
             reward.orientation_penalty(self.pelvis_quaternion()),
         ))
         regularization = float(reward.regularization(self.shin_angles()))
