@@ -44,6 +44,9 @@ MEASURED_DECIMALS = 9  # a measured value is compared with its band at this prec
 # A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
 COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
 SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
+# +1: higher is better, -1: lower is better; being better by any amount is within. The style metrics,
+# not listed, must match either way.
+BETTER_WHEN = {"survival_steps": +1, "velocity_error": -1}
 
 GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS, "episodes", "survival_min", "walks",
                 *metrics.METRIC_KEYS)
@@ -115,10 +118,18 @@ def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
     return lines
 
 
+def within_single_style(metric: str, conditioned: float, single: float) -> bool:
+    """Whether the conditioned policy's `metric` is within SINGLE_STYLE_TOLERANCE of the fixed-style
+    policy's, or better (BETTER_WHEN); False if either is unmeasured (NaN)."""
+    difference = conditioned - single
+    return bool(BETTER_WHEN.get(metric, 0) * difference > 0 or abs(difference) <= SINGLE_STYLE_TOLERANCE * abs(single))
+
+
 def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Config, Mapping[str, float]]]) -> pd.DataFrame:
     """The conditioned policy's grid beside fixed-style policies: one row per policy whose style and
     command is a point of `grid`, with each COMPARED_METRICS at that point (`*_any`), the fixed-style
-    policy's mean (`*_single`) and whether the first is within SINGLE_STYLE_TOLERANCE of the second.
+    policy's mean (`*_single`) and whether the first is within SINGLE_STYLE_TOLERANCE of the second
+    or better (`within_single_style`).
 
     Args:
         grid: a conditioned run's grid.csv.
@@ -136,8 +147,7 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
         for metric in COMPARED_METRICS:
             single_value = math.nan if mean[metric] is None else float(mean[metric])  # metrics.json: NaN as null
             row[f"{metric}_any"], row[f"{metric}_single"] = float(measured[metric]), single_value
-            row[f"{metric}_within"] = bool(abs(row[f"{metric}_any"] - row[f"{metric}_single"])
-                                           <= SINGLE_STYLE_TOLERANCE * abs(row[f"{metric}_single"]))
+            row[f"{metric}_within"] = within_single_style(metric, row[f"{metric}_any"], row[f"{metric}_single"])
         rows.append(row)
     columns = ["policy", *metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS,
                *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]

@@ -84,8 +84,8 @@ def style_comparison_markdown(table: pd.DataFrame, conditioned: str) -> str:
     header = ["fixed-style policy", "style (h − Δh, Δh/h, T)", "command (m/s)",
               "survival steps", "velocity error (m/s)", "clearance (m)", "stride period (s)"]
     lines = [f"# {conditioned} at the fixed-style policies' points", "",
-             f"Each cell: {conditioned} / the fixed-style policy; ✗ where the first is not within "
-             f"{SINGLE_STYLE_TOLERANCE:.0%} of the second.", "",
+             f"Each cell: {conditioned} / the fixed-style policy; ✗ where the first is more than "
+             f"{SINGLE_STYLE_TOLERANCE:.0%} off the second (survival and velocity error: worse).", "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in table.itertuples(index=False):
         cells = [row.policy, f"{row.style_clearance:g}, {row.style_double_support_ratio:g}, {row.style_period:g}",

@@ -16,7 +16,7 @@ from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
-from gaitlab.grid import goals, grid_points, random_points, single_style_comparison
+from gaitlab.grid import goals, grid_points, random_points, single_style_comparison, within_single_style
 from gaitlab.style_map import style_comparison_markdown
 from tests.helpers import TINY
 
@@ -226,6 +226,21 @@ def test_goals_count_the_points_that_meet_each_goal():
     assert lines[4] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
 
 
+@pytest.mark.parametrize("metric, conditioned, single, within", [
+    ("velocity_error", 0.03, 0.05, True),   # better by any amount
+    ("velocity_error", 0.054, 0.05, True),  # 8 % worse
+    ("velocity_error", 0.056, 0.05, False),  # 12 % worse
+    ("survival_steps", 600.0, 400.0, True),
+    ("survival_steps", 500.0, 600.0, False),
+    ("clearance", 0.13, 0.12, True),  # the style must match either way
+    ("clearance", 0.10, 0.12, False),
+    ("stride_period", 0.94, 0.84, False),
+    ("velocity_error", math.nan, 0.05, False),  # unmeasured
+])
+def test_the_comparison_counts_only_the_worse_side_of_survival_and_velocity_error(metric, conditioned, single, within):
+    assert within_single_style(metric, conditioned, single) is within
+
+
 def test_a_conditioned_grid_is_compared_with_fixed_style_policies_at_their_points():
     grid = pd.DataFrame([
         {"style_clearance": 0.12, "style_double_support_ratio": 0.2, "style_period": 0.84, "command_vx": 0.6,
@@ -235,7 +250,7 @@ def test_a_conditioned_grid_is_compared_with_fixed_style_policies_at_their_point
     ])
     single = {"paper": (compose(["style=paper"]), {"survival_steps": 600.0, "velocity_error": 0.04,
                                                    "clearance": 0.12, "stride_period": 0.84}),
-              "clearance": (compose(["style=clearance_0.20"]), {"survival_steps": 600.0, "velocity_error": 0.05,
+              "clearance": (compose(["style=clearance_0.20"]), {"survival_steps": 600.0, "velocity_error": 0.08,
                                                                 "clearance": 0.2, "stride_period": 0.75}),
               "lateral": (compose(["command=lateral"]), {"survival_steps": 600.0, "velocity_error": 0.05,
                                                          "clearance": 0.12, "stride_period": 0.84})}
@@ -243,6 +258,7 @@ def test_a_conditioned_grid_is_compared_with_fixed_style_policies_at_their_point
     assert list(table.index) == ["paper", "clearance"]  # the lateral command is not a point of this grid
     assert table.loc["paper", "velocity_error_any"] == 0.2 and table.loc["paper", "velocity_error_single"] == 0.04
     assert not table.loc["paper", "velocity_error_within"] and table.loc["paper", "clearance_within"]  # 8.3 % off
+    # a lower velocity error is within by any amount (0.05 against 0.08); a stride period 12 % off is not
     assert table.loc["clearance", "velocity_error_within"] and not table.loc["clearance", "stride_period_within"]
     text = style_comparison_markdown(table.reset_index(), "any")
     assert "| paper | 0.12, 0.2, 0.84 | 0.6, 0 | 600 / 600 | 0.2 / 0.04 ✗ | 0.13 / 0.12 | 0.84 / 0.84 |" in text
