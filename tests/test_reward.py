@@ -137,15 +137,19 @@ def test_info_terms_match_the_equations_on_real_states(env, seed):
             break
 
 
-def test_authors_vertical_velocity_option_changes_only_performance(model):
-    plain = CassieSineEnv(compose(["sim=paper"]), model=model)
-    authors = CassieSineEnv(compose(["sim=paper", "task.penalize_vertical_velocity=true"]), model=model)
-    for environment in (plain, authors):
+def _one_step_with_and_without(model, option):
+    """The info of one step from the same state and action, with the paper's reward and with `option`,
+    and the pelvis velocity [vx, vy, vz] reached."""
+    infos = []
+    for overrides in (["sim=paper"], ["sim=paper", option]):
+        environment = CassieSineEnv(compose(overrides), model=model)
         environment.reset(seed=3)
-    action = np.full(10, 0.2)
-    _, _, _, _, a = plain.step(action)
-    _, _, _, _, b = authors.step(action)
-    vx, vy, vz = plain.data.qvel[:3]
+        infos.append(environment.step(np.full(10, 0.2))[4])
+    return infos[0], infos[1], environment.data.qvel[:3].copy()
+
+
+def test_authors_vertical_velocity_option_changes_only_performance(model):
+    a, b, (vx, vy, vz) = _one_step_with_and_without(model, "task.penalize_vertical_velocity=true")
     error = (vx - 0.6) ** 2 + vy**2
     assert vz != 0
     np.testing.assert_allclose(b["r_performance"] - a["r_performance"],
@@ -154,14 +158,7 @@ def test_authors_vertical_velocity_option_changes_only_performance(model):
 
 
 def test_velocity_scale_ceiling_option_changes_only_performance(model):
-    plain = CassieSineEnv(compose(["sim=paper"]), model=model)
-    capped = CassieSineEnv(compose(["sim=paper", "task.max_velocity_scale=0.1"]), model=model)
-    for environment in (plain, capped):
-        environment.reset(seed=3)
-    action = np.full(10, 0.2)
-    _, _, _, _, a = plain.step(action)
-    _, _, _, _, b = capped.step(action)
-    vx, vy, _ = plain.data.qvel[:3]
+    a, b, (vx, vy, _) = _one_step_with_and_without(model, "task.max_velocity_scale=0.1")
     error = (vx - 0.6) ** 2 + vy**2  # the forward command, 0.6 m/s: the paper's scale is 0.18, the cap's 0.01
     np.testing.assert_allclose(b["r_performance"] - a["r_performance"],
                                0.75 * (math.exp(-error / 0.01) - math.exp(-error / 0.18)), atol=1e-12)
