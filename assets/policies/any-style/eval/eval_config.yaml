@@ -84,7 +84,7 @@ task:
   penalize_vertical_velocity: false
   resample_every: null
   stepping_pose: 0.0
-  max_velocity_scale: 0.15
+  max_velocity_scale: 0.1
   observe_path_offset: true
 train:
   total_timesteps: 6291456
@@ -99,5 +99,5 @@ train:
   eval_episodes: 10
   device: cpu
 run:
-  name: any-style-pathobs-vcap0.15-seed2
+  name: any-style-pathobs-vcap0.15to0.1-seed2
   root: assets/conditioned
