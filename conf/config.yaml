@@ -35,9 +35,11 @@ train:
   checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096)
   eval_every: 262144           # samples between evaluations during training (eval.csv, best/); 0 = none
   eval_episodes_during: 5      # deterministic episodes per evaluation during training
-  stop_after_walking: null     # K: end the run once K evaluations in a row walked; null = never
+  stop_after_in_style: null    # K: end the run once K evaluations in a row walked in style; null = never
   eval_episodes: 10            # deterministic evaluation at the end of training; 0 = none
   device: cpu
+  tensorboard: false           # true: SB3's TensorBoard logs in RUN/tensorboard too (tensorboard --logdir runs/);
+                               # needs pip install 'gaitlab[tensorboard]'
 
 run:
   name: null                   # null = <style>-<command>-<ablation>-<timestamp>

@@ -19,8 +19,8 @@ from stable_baselines3.common.logger import KVWriter
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import metrics
-from gaitlab.config import Config, default_threads
+from gaitlab import curriculum, metrics
+from gaitlab.config import Config, StyleConfig, default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 
@@ -167,6 +167,31 @@ class ActionStdBounds(BaseCallback):
             self.model.policy.log_std.clamp_(low, high)
 
 
+class StyleCurriculum(BaseCallback):
+    """Before each rollout, the training envs follow the curriculum's style at the samples so far
+    (`ppo.style_curriculum`, gaitlab.curriculum); evaluations keep the asked style."""
+
+    def __init__(self, first: StyleConfig, asked: StyleConfig, start: int, end: int):
+        super().__init__()
+        self.first, self.asked, self.start, self.end = first, asked, start, end
+        self._followed: StyleConfig | None = None
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_start(self) -> None:
+        self._follow()  # the episodes begun at SB3's reset, too
+
+    def _on_rollout_start(self) -> None:
+        self._follow()
+
+    def _follow(self) -> None:
+        style = curriculum.style_at(self.model.num_timesteps, self.first, self.asked, self.start, self.end)
+        if style != self._followed:
+            self.training_env.env_method("follow_style", style)
+            self._followed = style
+
+
 class EpisodeLogger(BaseCallback):
     """One episodes.csv row per finished episode, from the env's `info["episode"]`."""
 
@@ -252,7 +277,7 @@ def _plain(value: Any) -> Any:
 
 
 EVAL_COLUMNS = ["timesteps", "wall_s", "survival_steps", "survival_min", "velocity_error", "clearance",
-                "stride_period", "imitation_rmse", "walks", "eval_s"]
+                "stride_period", "imitation_rmse", "walks", "in_style", "eval_s"]
 EVAL_SEED = 1_000_000  # evaluation episode i resets with seed EVAL_SEED + i, a seed no training env gets
 
 
@@ -260,10 +285,11 @@ class PeriodicEvaluation(BaseCallback):
     """Every `train.eval_every` samples and at the end: deterministic episodes and a row of eval.csv.
 
     Keeps the best policy so far in RUN/best/ (policy-only model.zip, the run's config.yaml and the
-    evaluation that chose it): one that walks beats one that does not, then the lower velocity
-    error; before any walks, the longer mean survival, then the lower velocity error. Asks training to stop once
-    `train.stop_after_walking` evaluations in a row walked. A stop by a signal skips the final
-    evaluation, so that the checkpoint is saved at once.
+    evaluation that chose it): one in style (metrics.in_style) beats one that only walks, which beats
+    one that does not, then the lower velocity error; before any walks, the longer mean survival,
+    then the lower velocity error. Asks training to stop once `train.stop_after_in_style` evaluations
+    in a row walked in style. A stop by a signal skips the final evaluation, so that the checkpoint
+    is saved at once.
     """
 
     def __init__(self, cfg: Config, run: RunPaths, clock: Clock, progress: Progress, signal_stop: StopFlag):
@@ -274,7 +300,8 @@ class PeriodicEvaluation(BaseCallback):
         history = read_csv(run.evaluations) if run.evaluations.is_file() else pd.DataFrame()
         self.log = CsvLog(run.evaluations, EVAL_COLUMNS)
         self.last = int(history["timesteps"].iloc[-1]) if len(history) else -1
-        self.streak = _trailing_true(history["walks"]) if len(history) else 0
+        self.streak = _trailing_true(metrics.evaluations_in_style(history, cfg.style)) if len(history) else 0
+        self.ever_walked = bool(len(history)) and bool(history["walks"].astype(bool).any())
         self.best = _best_score(run.best / BEST_EVALUATION)
         self._env = None
         self._stop = False
@@ -303,22 +330,28 @@ class PeriodicEvaluation(BaseCallback):
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
         result = metrics.summarize(steps)
         walked = metrics.walks(result, self.cfg.task.episode_steps)
+        misses = metrics.off_style(result)
+        styled = walked and not misses
         mean = result["mean"]
         row = {"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3),
                "survival_steps": mean["survival_steps"],
                "survival_min": min(e["survival_steps"] for e in result["episodes"]),
                **{key: mean[key] for key in ("velocity_error", "clearance", "stride_period", "imitation_rmse")},
-               "walks": walked, "eval_s": round(time.monotonic() - started, 3)}
+               "walks": walked, "in_style": styled, "eval_s": round(time.monotonic() - started, 3)}
         self.log.append(row)
+        for key in ("survival_steps", "velocity_error", "clearance", "stride_period", "imitation_rmse", "walks",
+                    "in_style"):
+            self.logger.record(f"eval/{key}", float(row[key]))  # into TensorBoard where train.tensorboard is on
         self.last = self.num_timesteps
-        self.streak = self.streak + 1 if walked else 0
-        score = _score(walked, mean["survival_steps"], mean["velocity_error"])
+        self.streak = self.streak + 1 if styled else 0
+        self.ever_walked = self.ever_walked or walked
+        score = _score(styled, walked, mean["survival_steps"], mean["velocity_error"])
         if score > self.best:
             self.best = score
             self._keep_best(row, result)
         self.progress.evaluation(evaluation_summary(mean, float(steps["style_period"].mean()),
-                                                    self.cfg.task.episode_steps, walked))
-        if self.cfg.train.stop_after_walking and self.streak >= self.cfg.train.stop_after_walking:
+                                                    self.cfg.task.episode_steps, walked, misses, self.ever_walked))
+        if self.cfg.train.stop_after_in_style and self.streak >= self.cfg.train.stop_after_in_style:
             self._stop = True
 
     def _keep_best(self, row: dict[str, Any], result: dict[str, Any]) -> None:
@@ -330,17 +363,22 @@ class PeriodicEvaluation(BaseCallback):
         write_atomic(best.root / BEST_EVALUATION, metrics.to_json({"evaluation": row, **result}))
 
 
-def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps: int, walked: bool) -> str:
+def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps: int, walked: bool,
+                       off_style: list[str], ever_walked: bool = True) -> str:
     """The progress line's account of an evaluation (`mean`: metrics.summarize's means). It shows
     the stride period beside the asked one, so that a gait that steps at another rhythm (twice per
     period, say) shows while training, not only in a later evaluation. Either is left out until it
-    is measured (no step past the warm-up, no complete stride)."""
+    is measured (no step past the warm-up, no complete stride). A walking gait ends the line with
+    "in style", or with what is off it (`off_style`: metrics.off_style); until one evaluation of the
+    run has walked (`ever_walked`), the line says so."""
     text = f"eval {mean['survival_steps']:.0f}/{episode_steps} steps"
     if math.isfinite(mean["velocity_error"]):
         text += f", {mean['velocity_error']:.2f} m/s"
     if math.isfinite(mean["stride_period"]):
         text += f", stride {mean['stride_period']:.2f} s of {asked_period:.2f}"
-    return text + (" walks" if walked else "")
+    if not walked:
+        return text if ever_walked else text + " (no evaluation has walked yet)"
+    return text + (" walks in style" if not off_style else f" walks, off style: {'; '.join(off_style)}")
 
 
 def best_timesteps(run: RunPaths) -> int | None:
@@ -351,20 +389,22 @@ def best_timesteps(run: RunPaths) -> int | None:
         return None
 
 
-def _score(walked: bool, survival: float, velocity_error: float | None) -> tuple[int, float, float]:
-    """Higher is better: walking first, then long survival (all of it, for one that walks), then low
-    velocity error, so that evaluations that all survived are told apart by their tracking."""
-    return (int(walked), survival if survival is not None and math.isfinite(survival) else -math.inf,
+def _score(styled: bool, walked: bool, survival: float, velocity_error: float | None) -> tuple[int, int, float, float]:
+    """Higher is better: walking in style first, then walking, then long survival (all of it, for one
+    that walks), then low velocity error, so that evaluations that all survived are told apart by
+    their tracking."""
+    return (int(styled), int(walked), survival if survival is not None and math.isfinite(survival) else -math.inf,
             -velocity_error if velocity_error is not None and math.isfinite(velocity_error) else -math.inf)
 
 
-def _best_score(path: Path) -> tuple[int, float]:
-    """The score of the best/ policy kept so far (a resumed run goes on from it); lowest if none."""
+def _best_score(path: Path) -> tuple[int, int, float, float]:
+    """The score of the best/ policy kept so far (a resumed run goes on from it); lowest if none. One
+    chosen before in_style was recorded counts as not in style."""
     try:
         row = json.loads(path.read_text())["evaluation"]
-        return _score(bool(row["walks"]), row["survival_steps"], row["velocity_error"])
+        return _score(bool(row.get("in_style", False)), bool(row["walks"]), row["survival_steps"], row["velocity_error"])
     except (OSError, ValueError, KeyError, TypeError):
-        return -1, -math.inf, -math.inf
+        return -1, -1, -math.inf, -math.inf
 
 
 def _trailing_true(values) -> int:

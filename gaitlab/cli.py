@@ -126,7 +126,7 @@ def evaluate_run(
     command.vx=0.3 command.vy=0.1; a value outside the trained range is refused.
     """
     with _reported_errors():
-        from gaitlab.evaluate import evaluate
+        from gaitlab.evaluate import evaluate, overrides_folder
         from gaitlab.runs import RunPaths
 
         if grid or off_grid:
@@ -149,7 +149,8 @@ def evaluate_run(
           f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}",
           file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
-    print(out if out is not None else RunPaths(run).eval)
+    folder = RunPaths(run).eval / overrides_folder(result["overrides"]) if result["overrides"] else RunPaths(run).eval
+    print(out if out is not None else folder)
 
 
 def _metrics_table(mean: dict) -> str:
@@ -171,13 +172,14 @@ def ship(
         help="Ship this model file of the run instead of best/ (e.g. RUN/model.zip, or a checkpoint that "
              "an evaluation of your own chose, e.g. with --grid); shipped.json names it.",
         show_default=False)] = None,
+    force: Annotated[bool, typer.Option("--force", help="Ship a policy that never walked (refused otherwise).")] = False,
 ) -> None:
-    """Copy a run's best policy (RUN/best/) into a folder of its own: the policy alone, its config
-    and the run's logs up to it. `gaitlab eval TARGET` then measures it; prints the folder."""
+    """Copy a run's best policy (RUN/best/) into a folder of its own: the policy alone, its config,
+    its history and the run's logs up to it. `gaitlab eval TARGET` then measures it; prints the folder."""
     with _reported_errors():
         from gaitlab.policies import ship as ship_policy
 
-        shipped = ship_policy(run, target, model)
+        shipped = ship_policy(run, target, model, force)
     print(shipped.root)
 
 
@@ -321,7 +323,7 @@ def fidelity(
     seconds: Annotated[float, typer.Option(help="Length of the replayed action sequence.")] = 1.8,
     seeds: Annotated[int, typer.Option(help="Action sequences (or reset seeds) to compare.")] = 3,
 ) -> None:
-    """Compare a physics preset (e.g. sim=fast) with the paper's 2 kHz under the same actions.
+    """Compare a physics preset such as sim=fast with the paper's 2 kHz under the same actions.
 
     Prints pelvis and foot-height differences over time, the worst over the seeds.
     """

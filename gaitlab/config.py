@@ -6,7 +6,9 @@ code takes a `Config`, never a raw DictConfig.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import importlib.util
 import math
 import os
 from dataclasses import dataclass, field
@@ -23,9 +25,33 @@ GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,
 # and runs that differ only in them (and the seed) are repeats of one experiment.
 EXPERIMENT_NEUTRAL_KEYS = (
-    "train.total_timesteps", "train.stop_after_walking", "train.threads", "train.torch_threads", "train.device",
+    "train.total_timesteps", "train.stop_after_in_style", "train.threads", "train.torch_threads", "train.device",
     "train.checkpoint_every", "train.eval_every", "train.eval_episodes_during", "train.eval_episodes",
+    "train.tensorboard",
 )
+
+
+# Keys that were renamed: an override of the old name is refused with the new one, and a run's
+# config.yaml that holds the old name is read as the new.
+RENAMED_KEYS = {
+    "train.stop_after_walking": ("train.stop_after_in_style", "it counts the evaluations in a row that walk in style"),
+}
+
+
+# Keys of which at most one may be set (not null): an override that sets one sets the others to null,
+# unless it sets them too, so `ppo.desired_kl=0.01` on the recipe replaces its halving rate.
+EXCLUSIVE_KEYS = (("ppo.desired_kl", "ppo.learning_rate_half_life"),)
+
+
+def _exclusive(overrides: list[str]) -> list[str]:
+    """`overrides` with the other keys of EXCLUSIVE_KEYS set to null where one of them is set."""
+    given = {override_key(o): o.split("=", 1)[1] for o in overrides if "=" in o}
+    added = []
+    for keys in EXCLUSIVE_KEYS:
+        set_now = [key for key in keys if key in given and given[key].strip().lower() not in ("null", "none", "~")]
+        if set_now:
+            added += [f"{key}=null" for key in keys if key not in given]
+    return [*overrides, *added]
 
 
 # A style or command value is a number (fixed, as in the paper) or a range [low, high] that each
@@ -125,6 +151,9 @@ class PPOConfig:
     normalize_observations: bool = False  # running mean/std inside the policy (gaitlab.normalization)
     std_half_life: Optional[int] = None  # samples: the action std's ceiling halves every this many; None: no ceiling
     std_floor: Optional[float] = None  # the action std never falls below this; None: no floor (the paper)
+    # [start, end] samples: training episodes follow the paper's style until start, then a style that
+    # moves linearly to the asked one by end (gaitlab.curriculum); None: the asked style throughout (the paper)
+    style_curriculum: Optional[list[int]] = None
     policy_kwargs: PolicyKwargs = MISSING
 
 
@@ -183,9 +212,10 @@ class TrainConfig:
     # Defaults for configs saved before these keys existed: those runs had no evaluations during training.
     eval_every: int = 0  # samples between evaluations during training; 0 = none
     eval_episodes_during: int = 5
-    stop_after_walking: Optional[int] = None  # stop once this many evaluations in a row walked
+    stop_after_in_style: Optional[int] = None  # stop once this many evaluations in a row walked in style
     eval_episodes: int = MISSING
     device: str = MISSING
+    tensorboard: bool = False  # also log to RUN/tensorboard with SB3's writer (needs the tensorboard package)
 
 
 @dataclass
@@ -233,12 +263,18 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     overrides = list(overrides)
     for override in overrides:
         _check_override(override)
+    overrides = _exclusive(overrides)
     try:
         with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
             raw = hydra_compose(config_name="config", overrides=overrides)
     except (HydraException, OmegaConfBaseException) as error:
         raise ConfigError(first_line(error)) from None
     return from_container(OmegaConf.to_container(raw, resolve=True))
+
+
+def style_option(name: str) -> StyleConfig:
+    """The style of the option conf/style/<name>.yaml."""
+    return compose([f"style={name}"]).style
 
 
 def override_key(override: str) -> str:
@@ -262,6 +298,8 @@ def from_container(
     """
     for override in overrides:
         _check_override(override, allow_groups=allow_groups)
+    data = _renamed(data)
+    overrides = _exclusive(list(overrides))
     options = [o for o in overrides if override_key(o) in GROUPS]
     values = [o for o in overrides if o not in options]
     try:
@@ -275,6 +313,17 @@ def from_container(
     if within_ranges:
         _check_within_ranges(data, cfg)
     return cfg
+
+
+def _renamed(data: dict[str, Any]) -> dict[str, Any]:
+    """`data` with each of RENAMED_KEYS under its new name (a config.yaml saved before the rename)."""
+    data = copy.deepcopy(data)
+    for old, (new, _) in RENAMED_KEYS.items():
+        (old_section, old_key), (new_section, new_key) = old.split("."), new.split(".")
+        section = data.get(old_section)
+        if isinstance(section, dict) and old_key in section:
+            data.setdefault(new_section, {}).setdefault(new_key, section.pop(old_key))
+    return data
 
 
 def _as_floats(cfg: Config) -> None:
@@ -410,10 +459,12 @@ def validate(cfg: Config) -> None:
     _require(cfg.train.eval_every >= 0, "train.eval_every", cfg.train.eval_every, "must be >= 0 (0 = no evaluations)")
     _require(cfg.train.eval_episodes_during > 0, "train.eval_episodes_during", cfg.train.eval_episodes_during,
              "must be a positive integer")
-    _require(cfg.train.stop_after_walking is None or cfg.train.stop_after_walking > 0, "train.stop_after_walking",
-             cfg.train.stop_after_walking, "must be a positive integer, or null to train to train.total_timesteps")
-    _require(not cfg.train.stop_after_walking or cfg.train.eval_every > 0, "train.stop_after_walking",
-             cfg.train.stop_after_walking, "needs evaluations during training (train.eval_every > 0)")
+    _require(cfg.train.stop_after_in_style is None or cfg.train.stop_after_in_style > 0, "train.stop_after_in_style",
+             cfg.train.stop_after_in_style, "must be a positive integer, or null to train to train.total_timesteps")
+    _require(not cfg.train.stop_after_in_style or cfg.train.eval_every > 0, "train.stop_after_in_style",
+             cfg.train.stop_after_in_style, "needs evaluations during training (train.eval_every > 0)")
+    _require(not cfg.train.tensorboard or importlib.util.find_spec("tensorboard") is not None, "train.tensorboard",
+             cfg.train.tensorboard, "needs the tensorboard package: pip install 'gaitlab[tensorboard]'")
     for key in ("threads", "torch_threads"):
         value = getattr(cfg.train, key)
         _require(value is None or value > 0, f"train.{key}", value, "must be a positive integer or null (all cores)")
@@ -426,12 +477,17 @@ def validate(cfg: Config) -> None:
     _require(cfg.ppo.learning_rate_half_life is None or cfg.ppo.learning_rate_half_life > 0,
              "ppo.learning_rate_half_life", cfg.ppo.learning_rate_half_life,
              "must be a positive number of samples, or null for a constant rate")
-    _require(not (cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl), "ppo.learning_rate_half_life",
-             cfg.ppo.learning_rate_half_life, "and ppo.desired_kl both set the rate; choose one")
+    if cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl:
+        raise ConfigError(f"ppo.learning_rate_half_life={cfg.ppo.learning_rate_half_life} and ppo.desired_kl="
+                          f"{cfg.ppo.desired_kl} both set the learning rate; set one of them to null")
     _require(cfg.ppo.std_half_life is None or cfg.ppo.std_half_life > 0, "ppo.std_half_life",
              cfg.ppo.std_half_life, "must be a positive number of samples, or null for no ceiling")
     _require(cfg.ppo.std_floor is None or 0 < cfg.ppo.std_floor, "ppo.std_floor", cfg.ppo.std_floor,
              "must be > 0, or null for no floor")
+    curriculum = cfg.ppo.style_curriculum
+    _require(curriculum is None or (len(curriculum) == 2 and 0 <= curriculum[0] < curriculum[1]),
+             "ppo.style_curriculum", None if curriculum is None else list(curriculum),
+             "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout")
     _require(cfg.ppo.target_kl is None or cfg.ppo.target_kl > 0, "ppo.target_kl", cfg.ppo.target_kl,
              "must be > 0, or null for no early stop")
     _require(
@@ -481,6 +537,9 @@ def _check_override(override: str, allow_groups: bool = True) -> None:
         raise ConfigError(f"{override!r}: overrides look like key=value, e.g. style=clearance_0.20 or train.seed=1")
     key, value = override.split("=", 1)
     key = key.lstrip("+~")
+    if key in RENAMED_KEYS:
+        new, why = RENAMED_KEYS[key]
+        raise ConfigError(f"{key}: renamed {new} ({why}); use {new}={value}")
     if key in GROUPS:
         if not allow_groups:
             raise ConfigError(f"{override}: a resumed run keeps its config groups; only key=value overrides apply")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import sys
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Sequence
 
@@ -19,8 +20,8 @@ from stable_baselines3.common.policies import BasePolicy
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import conditioning, metrics, policies
-from gaitlab.config import Config
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range
+from gaitlab.envs.cassie import CassieSineEnv, observation_size
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
@@ -44,13 +45,18 @@ def evaluate(
 ) -> dict[str, Any]:
     """Rolls out a run's policy deterministically and writes steps.parquet and metrics.json.
 
+    An evaluation with overrides goes to a folder of its own (`overrides_folder`), so that RUN/eval
+    (a shipped policy's included) stays the run's own. One warning line each on stderr: a fixed
+    style or command value that the policy was not trained at, and the ranged values that are left
+    to be drawn per episode (each episode's draw is in metrics.json as `asked`).
+
     Args:
         run: the run folder.
         episodes: how many episodes; episode i resets the env with seed i, so the starting foot
             (phi0 in {0, pi}) varies as in training.
         overrides: changes to the run's config for the rollouts: ``key=value`` or ``group=option``,
             e.g. ``command=lateral`` or ``task.episode_steps=300``.
-        out: the folder to write; RUN/eval by default.
+        out: the folder to write; by default RUN/eval, and with overrides RUN/eval/<overrides_folder>.
         checkpoint: a model file to evaluate instead of the run's own (e.g. one of its checkpoints),
             with the run's config.
 
@@ -64,12 +70,44 @@ def evaluate(
     """
     check_episodes(episodes)
     paths = open_run(run)
+    trained = config_module.load(paths.config)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     policy, source = load_policy_of(paths, cfg.train.device, checkpoint)
+    policies.check_fits(policy, observation_size(cfg))  # before any warning: a policy that cannot run is one error
+    for line in untrained_values(trained, cfg):
+        print(f"gaitlab: warning: {line}", file=sys.stderr)
     steps = rollouts(cfg, policy, range(episodes))
-    result = {**metrics.summarize(steps), **provenance(source, overrides)}
-    _write_results(Path(out) if out is not None else paths.eval, steps, result, cfg)
+    result = metrics.summarize(steps)
+    for episode, (_, rows) in zip(result["episodes"], steps.groupby("episode", sort=True)):
+        episode["asked"] = {column: float(rows[column].iloc[0]) for column in (*metrics.STYLE_COLUMNS,
+                                                                               *metrics.COMMAND_COLUMNS)}
+    result = {**result, **provenance(source, overrides)}
+    default = paths.eval / overrides_folder(overrides) if overrides else paths.eval
+    _write_results(Path(out) if out is not None else default, steps, result, cfg)
     return result
+
+
+def overrides_folder(overrides: Sequence[str]) -> str:
+    """The folder name under RUN/eval of an evaluation with overrides, e.g. "style.clearance=0.15"."""
+    return "_".join(override.replace("/", "_") for override in overrides)
+
+
+def untrained_values(trained: Config, evaluated: Config) -> list[str]:
+    """What an evaluation asks of a policy beyond its training, one phrase each: a fixed style or
+    command value other than the one it trained at, and the keys that still hold ranges (drawn per
+    episode)."""
+    lines, drawn = [], []
+    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
+        for key in keys:
+            before, after = getattr(getattr(trained, section), key), getattr(getattr(evaluated, section), key)
+            if is_range(after):
+                drawn.append(f"{section}.{key}")
+            elif not is_range(before) and after != before:
+                lines.append(f"{section}.{key}={after:g}: the policy trained at {before:g} only")
+    if drawn:
+        lines.append(f"{', '.join(drawn)}: drawn per episode from the trained ranges (each episode's values: "
+                     "metrics.json, asked); fix them with KEY=VALUE to evaluate one point")
+    return lines
 
 
 def check_episodes(episodes: int) -> None:

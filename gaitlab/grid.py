@@ -34,12 +34,8 @@ GRID_STYLE_VALUES = {
 }
 GRID_COMMANDS = ((0.6, 0.0), (0.0, 0.3), (-0.4, -0.2))  # m/s
 
-# The any-style goals' bands around the asked clearance and stride period.
-CLEARANCE_TOLERANCE = 0.02  # m
-PERIOD_TOLERANCE = 0.05  # share of the asked period
 LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
 RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h, then kept inside the range
-MEASURED_DECIMALS = 9  # a measured value is compared with its band at this precision: a value on the band's edge is inside
 
 # A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
 COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
@@ -49,7 +45,7 @@ SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
 BETTER_WHEN = {"survival_steps": +1, "velocity_error": -1}
 
 GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS, "episodes", "survival_min", "walks",
-                *metrics.METRIC_KEYS)
+                "in_style", *metrics.METRIC_KEYS)
 
 
 def grid_points(cfg: Config) -> list[dict[str, float]]:
@@ -88,8 +84,9 @@ def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, floa
 
 def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
     """The any-style goals measured on a grid.csv table, one line each: the share of points that
-    survive every episode, track the command within metrics.WALK_VELOCITY_ERROR, and hit the asked
-    clearance and stride period within the tolerances; the double-support fraction by Δh/h."""
+    survive every episode, track the command within metrics.WALK_VELOCITY_ERROR, hit the asked
+    clearance and stride period (metrics.clearance_in_style, metrics.period_in_style), and do all of
+    these: walk in style (metrics.in_style, per point); the double-support fraction by Δh/h."""
     count = len(grid)
 
     def share(met: pd.Series, what: str) -> str:
@@ -97,13 +94,14 @@ def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
 
     survived = grid.survival_min >= episode_steps
     tracked = grid.velocity_error <= metrics.WALK_VELOCITY_ERROR
-    clearance = _within(grid.clearance - grid.clearance_target, CLEARANCE_TOLERANCE)
-    period = _within(grid.stride_period - grid.stride_period_target, PERIOD_TOLERANCE * grid.stride_period_target)
+    clearance = pd.Series(metrics.clearance_in_style(grid.clearance, grid.clearance_target), index=grid.index)
+    period = pd.Series(metrics.period_in_style(grid.stride_period, grid.stride_period_target), index=grid.index)
     lines = [share(survived, f"survive {episode_steps} steps in every episode"),
              share(tracked, f"velocity error <= {metrics.WALK_VELOCITY_ERROR:g} m/s")
              + f"; median {grid.velocity_error.median():.3f} m/s",
-             share(clearance, f"clearance within {CLEARANCE_TOLERANCE:g} m of the asked"),
-             share(period, f"stride period within {PERIOD_TOLERANCE:.0%} of the asked")]
+             share(clearance, f"clearance within {metrics.CLEARANCE_TOLERANCE:g} m of the asked"),
+             share(period, f"stride period within {metrics.PERIOD_TOLERANCE:.0%} of the asked"),
+             share(survived & tracked & clearance & period, "in style (all four)")]
     measured = grid.dropna(subset=["double_support_fraction"])
     ratios = measured.style_double_support_ratio
     support = "double-support fraction against Δh/h: "
@@ -223,6 +221,7 @@ def _row(cfg: Config, result: dict) -> dict:
         "episodes": len(episodes),
         "survival_min": min(e["survival_steps"] for e in episodes),
         "walks": metrics.walks(result, cfg.task.episode_steps),
+        "in_style": metrics.in_style(result, cfg.task.episode_steps),
         **result["mean"],
     }
 
@@ -248,8 +247,3 @@ def _rounded_inside(value: float, allowed) -> float:
         return float(value)
     low, high = bounds(allowed)
     return min(max(round(float(value), RANDOM_POINT_DECIMALS), low), high)
-
-
-def _within(error: pd.Series, tolerance) -> pd.Series:
-    """Whether each error is within ±tolerance, a value on the edge counting as within (not lost to float error)."""
-    return error.abs().round(MEASURED_DECIMALS) <= np.round(tolerance, MEASURED_DECIMALS)

@@ -297,6 +297,11 @@ def summarize(steps: pd.DataFrame) -> dict[str, Any]:
 
 
 WALK_VELOCITY_ERROR = 0.1  # m/s
+# "In style": the asked clearance within this many metres and the asked period T within this share of
+# it. The period's band rules out a gait that touches down twice per reference swing (half of T).
+CLEARANCE_TOLERANCE = 0.02  # m
+PERIOD_TOLERANCE = 0.05  # share of T
+MEASURED_DECIMALS = 9  # a value on a band's edge is inside it, not lost to float error
 
 
 def walks(result: dict[str, Any], episode_steps: int) -> bool:
@@ -306,6 +311,76 @@ def walks(result: dict[str, Any], episode_steps: int) -> bool:
     error = result["mean"]["velocity_error"]
     return (bool(episodes) and all(e["survival_steps"] >= episode_steps for e in episodes)
             and math.isfinite(error) and error <= WALK_VELOCITY_ERROR)
+
+
+def clearance_in_style(clearance: Any, asked: Any) -> Any:
+    """Whether a measured clearance (m) is within CLEARANCE_TOLERANCE of the asked h - dh; numbers
+    or arrays (a grid's columns); an unmeasured (NaN) one is not."""
+    return _within(np.asarray(clearance, dtype=float) - asked, CLEARANCE_TOLERANCE)
+
+
+def period_in_style(stride_period: Any, asked: Any) -> Any:
+    """Whether a measured stride period (s) is within PERIOD_TOLERANCE of the asked T; as `clearance_in_style`."""
+    return _within(np.asarray(stride_period, dtype=float) - asked, PERIOD_TOLERANCE * np.asarray(asked, dtype=float))
+
+
+def off_style(result: dict[str, Any]) -> list[str]:
+    """What an evaluation's gait has that its asked style has not, one phrase each (none: in style).
+
+    Each asked style is judged on the means of its episodes (one style for a fixed-style run; a
+    conditioned run's episodes each ask their own): the clearance and stride period against
+    `clearance_in_style` and `period_in_style`. An episode that switched style asks for no one
+    style, and an evaluation without a fixed style to compare is off ("no one style asked").
+    """
+    episodes = pd.DataFrame(result["episodes"], columns=list(METRIC_KEYS))
+    asked = episodes.dropna(subset=["clearance_target", "stride_period_target"])
+    if asked.empty:
+        return ["no one style asked"]
+    misses = []
+    for (clearance_target, period_target), group in asked.groupby(["clearance_target", "stride_period_target"]):
+        clearance, period = _mean(group["clearance"]), _mean(group["stride_period"])
+        if not clearance_in_style(clearance, clearance_target):
+            misses.append(f"clearance {_shown(clearance, '.3f', ' m')} of {clearance_target:.3f}")
+        if not period_in_style(period, period_target):
+            misses.append(f"stride {_shown(period, '.2f', ' s')} of {period_target:.2f}")
+    return misses
+
+
+def in_style(result: dict[str, Any], episode_steps: int) -> bool:
+    """Whether an evaluation walked (`walks`) in the style it asked for (`off_style` finds nothing)."""
+    return walks(result, episode_steps) and not off_style(result)
+
+
+def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig) -> pd.Series:
+    """eval.csv's `in_style` column; where an evaluation was logged before it was recorded (no column,
+    or an empty cell), `in_style` of its mean clearance and stride period against a fixed `style`
+    (False for a ranged one)."""
+    recorded = evaluations["in_style"] if "in_style" in evaluations else pd.Series(np.nan, index=evaluations.index)
+    if ranged(style):
+        derived = pd.Series(False, index=evaluations.index)
+    else:
+        derived = (evaluations["walks"].astype(bool)
+                   & clearance_in_style(evaluations["clearance"], style.clearance)
+                   & period_in_style(evaluations["stride_period"], style.period))
+    return recorded.where(recorded.notna(), derived).astype(bool)
+
+
+def first_evaluation(evaluations: pd.DataFrame, passed: pd.Series) -> tuple[float, float]:
+    """(samples, training seconds) of the first evaluation during training (an eval.csv) where
+    `passed` (e.g. its `walks`, or `evaluations_in_style`) holds; NaN, NaN if none did."""
+    first = evaluations[passed.astype(bool)] if len(evaluations) else evaluations
+    if first.empty:
+        return math.nan, math.nan
+    return float(first["timesteps"].iloc[0]), float(first["wall_s"].iloc[0])
+
+
+def _shown(value: float, spec: str, unit: str) -> str:
+    return f"{value:{spec}}{unit}" if math.isfinite(value) else "unmeasured"
+
+
+def _within(error: np.ndarray, tolerance: Any) -> Any:
+    within = np.abs(error).round(MEASURED_DECIMALS) <= np.round(tolerance, MEASURED_DECIMALS)
+    return bool(within) if np.ndim(within) == 0 else within
 
 
 SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)

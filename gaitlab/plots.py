@@ -15,7 +15,7 @@ import sys
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence
+from typing import Any, Callable, Iterable, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 import pandas as pd
@@ -170,7 +170,7 @@ def _curves_figure(curves: Mapping[str, Sequence[pd.DataFrame]], panels: Sequenc
         for index, (ax, (column, _, _)) in enumerate(zip(axes, panels)):
             x, line, low, high = smoothed_curve([f for f in frames if column in f], column)
             ax.fill_between(x, low, high, color=colors[label], alpha=0.2, lw=0)
-            ax.plot(x, line, color=colors[label], label=_with_seeds(label, len(frames)))
+            ax.plot(x, line, color=colors[label], label=label)
             positive[index] |= bool((line > 0).any())
     for ax, (_, ylabel, log), shown in zip(axes, panels, positive):
         ax.set_xlabel("samples")
@@ -193,20 +193,24 @@ def evaluations_figure(
         episode_steps: the episode length, the survival of an episode that lasts.
         colors: per label, its color (default: the color cycle in order).
     """
-    fig = Figure(figsize=(9.0, 7.0), layout="constrained")
-    axes = fig.subplots(2, len(EVALUATION_PANELS))
+    # A panel with nothing measured (no evaluation lasted past the warm-up: no velocity error) is left out.
+    panels = [panel for panel in EVALUATION_PANELS
+              if any(np.isfinite(frame[panel[0]].to_numpy(dtype=float)).any() for frames in curves.values()
+                     for frame in frames)] or list(EVALUATION_PANELS[:1])
+    fig = Figure(figsize=(4.5 * len(panels), 7.0), layout="constrained")
+    axes = fig.subplots(2, len(panels), squeeze=False)
     colors = colors or default_colors(curves)
     for label, frames in curves.items():
         for index, frame in enumerate(frames):
             walked = frame["walks"].astype(bool).to_numpy()
             for row, x in enumerate((frame["timesteps"].to_numpy(), frame["wall_s"].to_numpy() / 3600)):
-                for ax, (column, _, _) in zip(axes[row], EVALUATION_PANELS):
+                for ax, (column, _, _) in zip(axes[row], panels):
                     y = frame[column].to_numpy(dtype=float)
-                    ax.plot(x, y, color=colors[label], lw=1, label=_with_seeds(label, len(frames)) if index == 0 else None)
+                    ax.plot(x, y, color=colors[label], lw=1, label=label if index == 0 else None)
                     ax.plot(x[walked], y[walked], "o", color=colors[label], ms=3)
                     ax.plot(x[~walked], y[~walked], "o", mfc="none", color=colors[label], ms=3)
     for row, xlabel in enumerate(("samples", "training hours")):
-        for ax, (_, ylabel, limit) in zip(axes[row], EVALUATION_PANELS):
+        for ax, (_, ylabel, limit) in zip(axes[row], panels):
             ax.axhline(limit if limit is not None else episode_steps, color="0.4", ls=":", lw=1)
             ax.set_xlabel(xlabel)
             ax.set_ylabel(ylabel)
@@ -377,8 +381,25 @@ def default_colors(labels: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:
     return {label: f"C{index % 10}" for index, label in enumerate(labels)}
 
 
-def _with_seeds(label: str, seeds: int) -> str:
-    return f"{label} ({seeds} seeds)" if seeds > 1 else label
+def legend_label(label: str, seeds: Sequence[int]) -> str:
+    """A comparison's label with how many runs its line averages: "(3 seeds)", or "(2 runs)" where
+    runs repeat a seed (the same command run twice is no second seed)."""
+    if len(seeds) < 2:
+        return label
+    return f"{label} ({len(seeds)} {'seeds' if len(set(seeds)) == len(seeds) else 'runs'})"
+
+
+def _lines(groups: Sequence["Comparison"], colors: Mapping[str, str], frame: Callable[["RunData"], pd.DataFrame],
+           has_data: Callable[[pd.DataFrame], bool]) -> tuple[dict[str, list[pd.DataFrame]], dict[str, str]]:
+    """Per comparison with data, `frame` of each run that has some, keyed by its legend label
+    (`legend_label` of those runs), and the comparisons' colors under the same keys."""
+    curves, line_colors = {}, {}
+    for group in groups:
+        runs = [run for run in group.runs if has_data(frame(run))]
+        if runs:
+            key = legend_label(group.label, [run.seed for run in runs])
+            curves[key], line_colors[key] = [frame(run) for run in runs], colors[group.label]
+    return curves, line_colors
 
 
 def _letter(index: int) -> str:
@@ -470,7 +491,8 @@ def foot_heights_title(configs: Sequence[Config]) -> str:
 # --- summary table --------------------------------------------------------------------------------
 
 STYLE_SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
-                         "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "eval_episodes",
+                         "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "samples_to_style",
+                         "hours_to_style", "in_style_at_end", "eval_episodes",
                          *metrics.METRIC_KEYS)
 
 
@@ -483,7 +505,11 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
             # The targets come from the config, so they show before any evaluation.
             mean = {**metrics.style_targets(run.config.style), **(run.metrics or {}).get("mean", {})}
             samples_to_success, seconds_to_success = metrics.first_success(run.episodes)
-            samples_to_walk, seconds_to_walk = first_walk(run.evaluations)
+            evaluations = run.evaluations
+            walked = evaluations["walks"].astype(bool) if len(evaluations) else pd.Series(dtype=bool)
+            styled = metrics.evaluations_in_style(evaluations, run.config.style) if len(evaluations) else walked
+            samples_to_walk, seconds_to_walk = metrics.first_evaluation(evaluations, walked)
+            samples_to_style, seconds_to_style = metrics.first_evaluation(evaluations, styled)
             rows.append({
                 "run": _relative(run.paths.root, root),
                 "comparison": group.label,
@@ -495,21 +521,14 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
                 "hours_to_300": seconds_to_success / 3600,
                 "samples_to_walk": samples_to_walk,
                 "hours_to_walk": seconds_to_walk / 3600,
-                "walks_at_end": bool(run.evaluations["walks"].iloc[-1]) if len(run.evaluations) else None,
+                "walks_at_end": bool(walked.iloc[-1]) if len(walked) else None,
+                "samples_to_style": samples_to_style,
+                "hours_to_style": seconds_to_style / 3600,
+                "in_style_at_end": bool(styled.iloc[-1]) if len(styled) else None,
                 "eval_episodes": len(run.metrics["episodes"]) if run.metrics else None,
                 **{key: mean.get(key) for key in metrics.METRIC_KEYS},
             })
     return pd.DataFrame(rows, columns=list(STYLE_SUMMARY_COLUMNS))
-
-
-def first_walk(evaluations: pd.DataFrame) -> tuple[float, float]:
-    """(samples, training seconds) of the first evaluation during training that walked; NaN, NaN if none did."""
-    if evaluations.empty:
-        return float("nan"), float("nan")
-    walked = evaluations[evaluations["walks"].astype(bool)]
-    if walked.empty:
-        return float("nan"), float("nan")
-    return float(walked["timesteps"].iloc[0]), float(walked["wall_s"].iloc[0])
 
 
 def summary_markdown(table: pd.DataFrame) -> str:
@@ -524,12 +543,18 @@ def summary_markdown(table: pd.DataFrame) -> str:
     lines = ["# Style metrics (means over evaluation episodes)", "",
              "| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.astype(object).itertuples(index=False)]
+    never = table[table["walks_at_end"].notna() & table["samples_to_walk"].isna()]
+    if len(never):
+        lines += ["", f"No evaluation during training has walked yet: {', '.join(never['run'])}."]
     lines += ["", "train_hours: training wall-clock until the last logged episode; samples_to_300 and hours_to_300: "
               f"when the mean survival of the last {metrics.RECENT_EPISODES} episodes first reached "
               f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark). samples_to_walk and "
               "hours_to_walk: the first evaluation during training (eval.csv) in which every episode lasted "
               f"the whole episode and the velocity error was at most {metrics.WALK_VELOCITY_ERROR} m/s; "
-              "walks_at_end: whether the last one did.",
+              "walks_at_end: whether the last one did. samples_to_style, hours_to_style and in_style_at_end: "
+              "the same for walking in style, i.e. also with the clearance within "
+              f"{metrics.CLEARANCE_TOLERANCE:g} m of the asked and the stride period within "
+              f"{metrics.PERIOD_TOLERANCE:.0%} of T.",
               "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
               "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
@@ -629,7 +654,7 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     steps, result = _read_evaluation(paths)
     grid = _read_log(paths.eval / EVAL_GRID, "style map", list(style_map.STYLE_MAP_COLUMNS))
     evaluations = _read_log(paths.evaluations, "evaluations during training",
-                            ["timesteps", "wall_s", "walks", *(column for column, _, _ in EVALUATION_PANELS)])
+                            ["timesteps", "wall_s", "walks", "clearance", "stride_period", *(column for column, _, _ in EVALUATION_PANELS)])
     if episodes.empty and steps is None and grid.empty:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
@@ -677,20 +702,21 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     colors = default_colors([group.label for group in groups])  # one color per comparison in every figure
     styles = _distinct_styles(groups)
     written = save_figure(reference_figure(styles), folder / "reference_curves") if styles else []
-    curves = {g.label: [r.episodes for r in g.runs if not r.episodes.empty] for g in groups}
-    curves = {label: frames for label, frames in curves.items() if frames}
+    def logged(frame: pd.DataFrame) -> bool:
+        return not frame.empty
+
+    curves, line_colors = _lines(groups, colors, lambda run: run.episodes, logged)
     if curves:
-        written += save_figure(learning_curves_figure(curves, learning_title(configs), colors), folder / "learning_curves")
-    statistics = {g.label: [r.progress for r in g.runs if _has_statistics(r.progress)] for g in groups}
-    statistics = {label: frames for label, frames in statistics.items() if frames}
+        written += save_figure(learning_curves_figure(curves, learning_title(configs), line_colors),
+                               folder / "learning_curves")
+    statistics, line_colors = _lines(groups, colors, lambda run: run.progress, _has_statistics)
     if statistics:
-        written += save_figure(ppo_statistics_figure(statistics, "PPO statistics per update", colors),
-                         folder / "ppo_statistics")
-    during = {g.label: [r.evaluations for r in g.runs if not r.evaluations.empty] for g in groups}
-    during = {label: frames for label, frames in during.items() if frames}
+        written += save_figure(ppo_statistics_figure(statistics, "PPO statistics per update", line_colors),
+                               folder / "ppo_statistics")
+    during, line_colors = _lines(groups, colors, lambda run: run.evaluations, logged)
     if during:
         longest = max(group.config.task.episode_steps for group in groups)
-        written += save_figure(evaluations_figure(during, longest, colors), folder / "evaluations")
+        written += save_figure(evaluations_figure(during, longest, line_colors), folder / "evaluations")
     evaluated = {g.label: g.evaluation() for g in groups}
     evaluated = {label: episode for label, episode in evaluated.items() if episode is not None}
     if evaluated:

@@ -28,8 +28,8 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from gaitlab.config import load as load_config
 from gaitlab.envs.cassie import observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
-from gaitlab.runs import (BEST_EVALUATION, RunPaths, checkpoints, folder_written_beside, open_run, truncate_csv,
-                          write_atomic)
+from gaitlab.runs import (BEST_EVALUATION, HISTORY_FILE, RunPaths, checkpoints, folder_written_beside, open_run,
+                          read_csv, truncate_csv, write_atomic)
 
 MODEL_FILE = "model.zip"
 SHIPPED_FROM = "shipped.json"  # a policy shipped from another model file than best/: which one
@@ -102,11 +102,11 @@ def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
     write_atomic(path, buffer.getvalue())
 
 
-def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -> RunPaths:
+def ship(run: Path | str, target: Path | str, model: Path | str | None = None, force: bool = False) -> RunPaths:
     """Copies a run's best policy (RUN/best/) into a folder of its own, such as assets/policies/NAME:
-    model.zip (the policy alone), config.yaml, the evaluation that chose it (evaluation.json) and the
-    run's episodes.csv and eval.csv up to the policy's samples, so that `gaitlab plot` shows how it
-    was reached. Returns the new folder.
+    model.zip (the policy alone), config.yaml, the evaluation that chose it (evaluation.json), the
+    run's history.jsonl (whether it was branched, and from what) and its episodes.csv and eval.csv up
+    to the policy's samples, so that `gaitlab plot` shows how it was reached. Returns the new folder.
 
     Args:
         run: the run folder.
@@ -114,16 +114,23 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -
         model: another model file of the run to ship instead of best/ (e.g. RUN/model.zip, or a
             checkpoint), for a policy chosen by an evaluation of its own (such as a grid); shipped
             as the policy alone with the run's config, and shipped.json naming the file.
+        force: ship a policy that never walked (best/'s evaluation did not walk; with `model`, no
+            evaluation of the run did), which is otherwise refused.
 
     Raises:
-        RunFolderError: no such run, a run without best/, a model file that is not a policy or not
-            under the run's folder, a target that exists or cannot be written.
+        RunFolderError: no such run, a run without best/, a policy that never walked (without
+            `force`), a model file that is not a policy or not under the run's folder, a target that
+            exists or cannot be written.
         ConfigError: a model whose observation size does not fit the run's config.
     """
     source = open_run(run)
     best = RunPaths(source.best)
     if model is None and (not best.model.is_file() or not best.config.is_file()):
         raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
+    if not force and not _walked(source, best if model is None else None):
+        what = "best/'s evaluation did not walk" if model is None else "no evaluation during training walked"
+        raise RunFolderError(f"{source.root}: {what}; train it on (gaitlab train resume={source.root} "
+                             "train.total_timesteps=...) or ship it anyway with --force")
     if model is not None and not Path(model).is_file():
         raise RunFolderError(f"{model}: no such model file")
     if model is not None and not Path(model).resolve().is_relative_to(source.root.resolve()):
@@ -149,7 +156,22 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None) -
             if log.is_file():
                 shutil.copy(log, partial / log.name)
                 truncate_csv(partial / log.name, column, origin.timesteps)
+        if (source.root / HISTORY_FILE).is_file():
+            shutil.copy(source.root / HISTORY_FILE, partial / HISTORY_FILE)
     return RunPaths(target)
+
+
+def _walked(run: RunPaths, best: RunPaths | None) -> bool:
+    """Whether best/'s evaluation walked; without `best`, whether any evaluation in eval.csv did."""
+    if best is not None:
+        try:
+            return bool(json.loads((best.root / BEST_EVALUATION).read_text())["evaluation"]["walks"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return False
+    try:
+        return bool(read_csv(run.evaluations)["walks"].astype(bool).any()) if run.evaluations.is_file() else False
+    except (RunFolderError, KeyError):
+        return False
 
 
 def _load_file(path: Path, device: str) -> tuple[ActorCriticPolicy, PolicySource]:

@@ -171,6 +171,20 @@ def checkpoint_timesteps(path: Path) -> int | None:
     return int(digits) if prefix == "step" and digits.isdigit() else None
 
 
+def evaluated_checkpoints(run: RunPaths) -> set[Path]:
+    """The checkpoints that an evaluation in RUN/eval (or a folder below it) names as the model it
+    evaluated: rotation keeps them, so that an evaluation's model file stays there to rerun."""
+    named = set()
+    for record in run.eval.rglob(EVAL_METRICS) if run.eval.is_dir() else ():
+        try:
+            path = Path(json.loads(record.read_text())["model"]["path"])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        if path.parent.resolve() == run.checkpoints.resolve():
+            named.add(path.resolve())
+    return named
+
+
 def checkpoints(run: RunPaths) -> list[tuple[int, Path]]:
     """(timesteps, path) of a run's checkpoints, oldest first."""
     found = ((checkpoint_timesteps(path), path) for path in run.checkpoints.glob("step_*.zip"))
@@ -260,14 +274,21 @@ def read_status(run: RunPaths) -> dict[str, Any]:
 
 
 class CsvLog:
-    """An append-only CSV with a fixed header. Each row is written and flushed as one line."""
+    """An append-only CSV with a fixed header. Each row is written and flushed as one line.
+
+    A log of an earlier version whose columns are all among `columns` gains the new ones, empty in
+    its old rows (a run resumed after gaitlab added a column); any other header is refused.
+    """
 
     def __init__(self, path: Path, columns: list[str]):
         self.path = Path(path)
         self.columns = list(columns)
         if self.path.exists() and self.path.stat().st_size > 0:
             header = self.path.open().readline().rstrip("\n").split(",")
-            if header != self.columns:
+            if header != self.columns and set(header) < set(self.columns):
+                self._drop_torn_line()
+                write_atomic(self.path, read_csv(self.path).reindex(columns=self.columns).to_csv(index=False))
+            elif header != self.columns:
                 raise RunFolderError(f"{self.path}: its columns differ from this gaitlab version's")
             self._drop_torn_line()
         else:

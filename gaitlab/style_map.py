@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 from gaitlab import metrics, reference
 from gaitlab.config import Config
 from gaitlab.figures import save_figure
-from gaitlab.grid import (CLEARANCE_TOLERANCE, COMPARED_METRICS, PERIOD_TOLERANCE, SINGLE_STYLE_TOLERANCE, goals,
+from gaitlab.grid import (COMPARED_METRICS, SINGLE_STYLE_TOLERANCE, goals,
                           single_style_comparison)
 from gaitlab.runs import write_atomic
 
@@ -48,13 +48,13 @@ def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") ->
             lasted = survived[rows]
             ax.plot(xs[lasted], ys[lasted], marker, color=f"C{index}", ms=5, ls="none", label=label)
             ax.plot(xs[~lasted], ys[~lasted], marker, mfc="none", color=f"C{index}", ms=5, ls="none")
-    _identity(clearance, grid.clearance_target, lambda v: v - CLEARANCE_TOLERANCE, lambda v: v + CLEARANCE_TOLERANCE)
+    _identity(clearance, grid.clearance_target, lambda v: v - metrics.CLEARANCE_TOLERANCE, lambda v: v + metrics.CLEARANCE_TOLERANCE)
     clearance.set(xlabel="asked clearance h − Δh (m)", ylabel="measured clearance (m)",
-                  title=f"(a) clearance (band ±{CLEARANCE_TOLERANCE:g} m)")
-    _identity(period, grid.stride_period_target, lambda v: v * (1 - PERIOD_TOLERANCE),
-              lambda v: v * (1 + PERIOD_TOLERANCE))
+                  title=f"(a) clearance (band ±{metrics.CLEARANCE_TOLERANCE:g} m)")
+    _identity(period, grid.stride_period_target, lambda v: v * (1 - metrics.PERIOD_TOLERANCE),
+              lambda v: v * (1 + metrics.PERIOD_TOLERANCE))
     period.set(xlabel="asked period T (s)", ylabel="measured stride period (s)",
-               title=f"(b) stride period (band ±{PERIOD_TOLERANCE:.0%})")
+               title=f"(b) stride period (band ±{metrics.PERIOD_TOLERANCE:.0%})")
     ratios = np.linspace(grid.style_double_support_ratio.min(), grid.style_double_support_ratio.max(), 50)
     support.plot(ratios, reference.double_support_fraction(ratios), color="0.4", lw=1, label="reference's share")
     support.set(xlabel="asked double-support ratio Δh/h", ylabel="measured double-support fraction",

@@ -20,13 +20,13 @@ from gaitlab import config as config_module
 # KLAdaptiveRate is also imported for the checkpoints that pickled it as gaitlab.train.KLAdaptiveRate.
 from gaitlab.callbacks import (ActionStdBounds, Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate,
                                KLAdaptiveRate, PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag,
-                               StopOnSignal, TorchSettings, best_timesteps)
+                               StopOnSignal, StyleCurriculum, TorchSettings, best_timesteps)
 from gaitlab.config import Config, override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
-                          append_history, checkpoint_timesteps, checkpoints, command_line, being_trained, create_run_folder,
+                          append_history, checkpoint_timesteps, checkpoints, command_line, evaluated_checkpoints, being_trained, create_run_folder,
                           new_run_name, open_run, read_csv, read_status, truncate_csv, write_atomic, write_status)
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
@@ -37,6 +37,8 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/approx_kl", "train/clip_fraction", "train/clip_range", "train/explained_variance",
                     "train/std"]
 CHECKPOINTS_KEPT = 3
+TENSORBOARD_FOLDER = "tensorboard"
+CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts from: the one the recipe walks in
 ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # config.ACTIVATIONS
 # torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
 ADAM_KERNEL = {"fused": True}
@@ -79,9 +81,12 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     """Continues a run from its newest readable checkpoint to its total timesteps.
 
     Rows logged after that checkpoint are dropped first, so the logs hold each sample once.
-    `overrides` (key=value) may change e.g. train.total_timesteps.
+    `overrides` (key=value) may change e.g. train.total_timesteps. A run stopped (by a signal or a
+    crash) after its last sample but before it was marked completed is completed: its final model,
+    evaluation and status, with nothing more trained.
     """
     run = open_run(path)
+    _check_resume_groups(run, overrides)
     before = config_module.load(run.config)
     cfg = config_module.load(run.config, overrides, within_ranges=False)
     changed = config_module.changed_keys(before, cfg)
@@ -91,9 +96,10 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
     model, timesteps, unreadable = _load_latest_checkpoint(run, cfg, venv)
-    if timesteps >= cfg.train.total_timesteps:
-        raise RunFolderError(f"{run.root} already has {timesteps} of train.total_timesteps={cfg.train.total_timesteps}; "
-                             "raise train.total_timesteps to continue it")
+    if timesteps >= cfg.train.total_timesteps and status.get("state") == COMPLETED:
+        venv.close()
+        raise RunFolderError(f"{run.root} is complete, with {timesteps} of train.total_timesteps="
+                             f"{cfg.train.total_timesteps}; raise train.total_timesteps to continue it")
     # Only now that the resume will happen is anything in the run changed.
     for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
         path.rename(path.with_name(path.name + ".unreadable"))
@@ -123,7 +129,8 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
         raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
     source = open_run(checkpoint.parent.parent)
     source_name = config_module.load(source.config).run.name
-    cfg = config_module.load(source.config, overrides, within_ranges=False)  # a new experiment may widen a range
+    # A new experiment: it may change a config group (style=...) and widen a range.
+    cfg = config_module.load(source.config, overrides, allow_groups=True, within_ranges=False)
     if cfg.run.name == source_name:
         cfg.run.name = f"{source.root.name}-from-{timesteps}"
     run = create_run_folder(Path(cfg.run.root), cfg.run.name)
@@ -196,16 +203,22 @@ def save_model(model: PPO, path: Path) -> None:
 def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPaths:
     episodes = CsvLog(run.episodes, EPISODE_COLUMNS)
     progress_csv = CsvLog(run.progress, PROGRESS_COLUMNS)
-    model.set_logger(Logger(folder=str(run.root), output_formats=[ProgressWriter(progress_csv)]))
+    model.set_logger(Logger(folder=str(run.root), output_formats=[ProgressWriter(progress_csv),
+                                                                  *_tensorboard_writer(cfg, run)]))
     stop = StopFlag()
     clock = Clock(wall_offset)
     progress = Progress(cfg.train.total_timesteps, start=model.num_timesteps)
+    # At once, before the first progress line (a minute later in a log file): what is being trained.
+    print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
+          f"{cfg.train.total_timesteps} samples", file=sys.stderr, flush=True)
     callbacks = CallbackList([
         EpisodeLogger(episodes, clock, progress),
         # Before the checkpointer and the evaluation: both see the statistics of every rollout learned from.
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
+        *([StyleCurriculum(config_module.style_option(CURRICULUM_FIRST_STYLE), cfg.style, *cfg.ppo.style_curriculum)]
+          if cfg.ppo.style_curriculum else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),
@@ -242,12 +255,21 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     _save_checkpoint(run, model, clock)
     stopped_early = model.num_timesteps < cfg.train.total_timesteps
     write_status(run, COMPLETED, timesteps=model.num_timesteps, wall_s=clock.now(),
-                 **({"stopped": f"walked in {cfg.train.stop_after_walking} evaluations in a row"} if stopped_early else {}))
+                 **({"stopped": f"walked in style in {cfg.train.stop_after_in_style} evaluations in a row"} if stopped_early else {}))
     if cfg.train.eval_episodes:
         from gaitlab.evaluate import evaluate
 
         evaluate(run.root, episodes=cfg.train.eval_episodes)
     return run
+
+
+def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
+    """SB3's TensorBoard writer into RUN/tensorboard where `train.tensorboard` asks for it."""
+    if not cfg.train.tensorboard:
+        return []
+    from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+    return [TensorBoardOutputFormat(str(run.root / TENSORBOARD_FOLDER))]
 
 
 def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int, list[Path]]:
@@ -306,20 +328,36 @@ def _wall_s_at(run: RunPaths, timesteps: int, status: dict) -> float:
 def _save_checkpoint(run: RunPaths, model: PPO, clock: Clock) -> None:
     timesteps = model.num_timesteps
     save_model(model, checkpoint_path(run, timesteps))
+    evaluated = evaluated_checkpoints(run)
     for _, old in checkpoints(run)[:-CHECKPOINTS_KEPT]:
-        old.unlink(missing_ok=True)
+        if old.resolve() not in evaluated:
+            old.unlink(missing_ok=True)
     write_status(run, RUNNING, timesteps=timesteps, wall_s=clock.now(), checkpoint_wall_s=clock.now(),
                  checkpoint_timesteps=timesteps)
+
+
+def _check_resume_groups(run: RunPaths, overrides) -> None:
+    """A resume keeps the run's config groups; changing one (style=...) is a branch."""
+    groups = [o for o in overrides if override_key(o) in config_module.GROUPS]
+    if groups:
+        raise ConfigError(f"{groups[0]}: a resume continues the same experiment and keeps its config groups; "
+                          f"to change one, branch a new run: {_branch_command(run, overrides)}")
 
 
 def _check_resume_changes(run: RunPaths, changed: dict, overrides) -> None:
     """A resume continues the same experiment: it may change only EXPERIMENT_NEUTRAL_KEYS."""
     refused = [key for key in changed if key not in config_module.EXPERIMENT_NEUTRAL_KEYS]
     if refused:
-        given = " ".join(o for o in overrides if override_key(o) in refused) or refused[0]
         raise ConfigError(f"{refused[0]}: a resume continues the same experiment and may change only "
                           f"{', '.join(k.split('.', 1)[1] for k in config_module.EXPERIMENT_NEUTRAL_KEYS)} (train.*); "
-                          f"to change it, branch a new run: gaitlab train resume={run.root}/checkpoints/step_<N>.zip {given}")
+                          f"to change it, branch a new run: {_branch_command(run, overrides)}")
+
+
+def _branch_command(run: RunPaths, overrides) -> str:
+    """The command that branches a new run from `run`'s newest checkpoint with `overrides`."""
+    found = checkpoints(run)
+    start = found[-1][1] if found else f"{run.root}/checkpoints/step_<N>.zip (it has no checkpoint yet)"
+    return " ".join(["gaitlab train", f"resume={start}", *overrides])
 
 
 def learning_rate(cfg: Config) -> "float | KLAdaptiveRate | HalvingRate":

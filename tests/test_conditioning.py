@@ -206,7 +206,7 @@ def test_goals_without_two_measured_ratios_say_so_instead_of_a_slope():
     grid = pd.DataFrame({"survival_min": [600], "velocity_error": [0.05], "clearance": [0.12],
                          "clearance_target": [0.12], "stride_period": [0.84], "stride_period_target": [0.84],
                          "style_double_support_ratio": [0.2], "double_support_fraction": [math.nan]})
-    assert goals(grid, 600)[4] == "double-support fraction against Δh/h: no slope (measured at fewer than two Δh/h)"
+    assert goals(grid, 600)[5] == "double-support fraction against Δh/h: no slope (measured at fewer than two Δh/h)"
 
 
 def test_goals_count_the_points_that_meet_each_goal():
@@ -223,7 +223,8 @@ def test_goals_count_the_points_that_meet_each_goal():
     assert lines[1] == "velocity error <= 0.1 m/s: 3 of 4 points (75%); median 0.075 m/s"
     assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss; 0.02 m off is within
     assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.76 of 0.72 is 5.6 % off; 4.8 % and exactly 5 % are within
-    assert lines[4] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
+    assert lines[4] == "in style (all four): 1 of 4 points (25%)"  # the first: then clearance, survival, velocity miss
+    assert lines[5] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
 
 
 @pytest.mark.parametrize("metric, conditioned, single, within", [

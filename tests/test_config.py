@@ -2,7 +2,7 @@
 
 import pytest
 
-from gaitlab.config import GROUPS, compose, group_options, load, save
+from gaitlab.config import GROUPS, compose, from_container, group_options, load, save, to_container
 from gaitlab.errors import ConfigError
 
 
@@ -97,3 +97,14 @@ def test_loading_a_corrupt_config_is_one_line(tmp_path):
     path.write_text("style: [unclosed\n")
     with pytest.raises(ConfigError, match="config.yaml: not a readable gaitlab config"):
         load(path)
+
+
+def test_setting_one_way_of_setting_the_rate_replaces_the_other():
+    kl = compose(["ppo.desired_kl=0.01"])  # the recipe halves the rate; the KL rule takes over
+    assert kl.ppo.desired_kl == 0.01 and kl.ppo.learning_rate_half_life is None
+    saved = to_container(compose([]))
+    branched = from_container(saved, ["ppo.desired_kl=0.01"])  # as a branch from a recipe run
+    assert branched.ppo.learning_rate_half_life is None
+    with pytest.raises(ConfigError, match="^ppo.learning_rate_half_life=1000 and ppo.desired_kl=0.01 both set the "
+                                          "learning rate; set one of them to null$"):
+        compose(["ppo.desired_kl=0.01", "ppo.learning_rate_half_life=1000"])

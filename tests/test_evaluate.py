@@ -21,7 +21,7 @@ from tests.helpers import TINY
 
 def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     result = evaluate(tiny_run, episodes=2, overrides=["task.episode_steps=15"])
-    folder = RunPaths(tiny_run).eval
+    folder = RunPaths(tiny_run).eval / "task.episode_steps=15"  # an evaluation with overrides has its own
     steps = pd.read_parquet(folder / "steps.parquet")
     assert tuple(steps.columns) == STEP_COLUMNS
     episode_lengths = steps.groupby("episode").size()
@@ -37,7 +37,9 @@ def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     assert steps.pelvis_z.between(0.6, 1.2).all()
     written = json.loads((folder / "metrics.json").read_text())
     assert list(written) == ["episodes", "mean", "model", "overrides", "gaitlab"]
-    assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])
+    assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])[:-1]
+    assert written["episodes"][1]["asked"] == {"style_clearance": 0.12, "style_double_support_ratio": 0.2,
+                                               "style_period": 0.84, "command_vx": 0.6, "command_vy": 0.0}
     # 15 steps (0.45 s) end before the 2 s warm-up: no velocity error, written as null.
     assert written["mean"]["velocity_error"] is None and written["mean"]["clearance_target"] == 0.12
     assert load(folder / "eval_config.yaml").task.episode_steps == 15
@@ -59,7 +61,7 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
     (run.checkpoints / "step_999999999999.zip").write_bytes(b"torn")
     evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"])
     assert "not a readable policy" in capsys.readouterr().err
-    assert (run.eval / "metrics.json").is_file()
+    assert (run.eval / "task.episode_steps=3" / "metrics.json").is_file()
     for _, path in checkpoints(run):
         path.unlink()
     with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
@@ -90,7 +92,7 @@ def test_training_evaluates_at_its_end(tmp_path):
 def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     result = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
     assert result.exit_code == 0, result.output
-    assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval)
+    assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval / "task.episode_steps=4")
     assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
     assert f"evaluated {tiny_run / 'model.zip'} (2048 samples, sha256 " in result.stderr
     assert "in 1 episodes, with task.episode_steps=4" in result.stderr
@@ -124,3 +126,22 @@ def test_an_episode_runs_the_policy_on_one_torch_thread_and_gives_the_threads_ba
         assert torch.get_num_threads() == 2
     finally:
         torch.set_num_threads(threads)
+
+
+def test_an_evaluation_beyond_the_training_warns_and_leaves_the_runs_own_evaluation_alone(tiny_run, capsys):
+    own = evaluate(tiny_run, episodes=1, overrides=[], out=None)
+    before = (RunPaths(tiny_run).eval / "metrics.json").read_text()
+    evaluate(tiny_run, episodes=1, overrides=["style.clearance=0.3", "task.episode_steps=5"])
+    assert capsys.readouterr().err.count("gaitlab: warning: style.clearance=0.3: the policy trained at 0.12 only\n") == 1
+    assert (RunPaths(tiny_run).eval / "metrics.json").read_text() == before and own["overrides"] == []
+    assert (RunPaths(tiny_run).eval / "style.clearance=0.3_task.episode_steps=5" / "metrics.json").is_file()
+
+
+def test_keys_left_to_be_drawn_are_named():
+    trained = compose(["style=range", "command=range"])
+    evaluated = compose(["style=range", "command=range", "style.clearance=0.15"])
+    from gaitlab.evaluate import untrained_values
+
+    [line] = untrained_values(trained, evaluated)
+    assert line.startswith("style.double_support_ratio, style.period, command.vx, command.vy: drawn per episode")
+    assert untrained_values(compose([]), compose([])) == []

@@ -36,12 +36,13 @@ def tiny_study(trained_run, tmp_path):
     (study / "study.yaml").write_text("description: tiny\n")
     variants = {"paper-seed0": [], "paper-seed1": ["train.seed=1"], "clearance_0.20-seed0": ["style=clearance_0.20"]}
     for name, overrides in variants.items():
-        evaluate(_variant(trained_run, study / name, overrides), episodes=1, overrides=QUICK_EVAL)
+        variant = _variant(trained_run, study / name, overrides)
+        evaluate(variant, episodes=1, overrides=QUICK_EVAL, out=variant / "eval")
     return study
 
 
 def test_plot_of_an_evaluated_run_writes_every_figure(tiny_run):
-    evaluate(tiny_run, episodes=2, overrides=QUICK_EVAL)
+    evaluate(tiny_run, episodes=2, overrides=QUICK_EVAL, out=tiny_run / "eval")
     files = plots.plot_path(tiny_run)
     assert {f.name for f in files} == EVERY_FILE
     assert all(f.parent == tiny_run / "plots" and f.stat().st_size > 0 for f in files)
@@ -65,7 +66,9 @@ def test_plot_of_a_study_groups_seeds_and_names_what_differs(tiny_study, tmp_pat
     runs = [plots.load_run(paths) for paths in plots.find_runs(tiny_study)]
     groups = plots.comparisons(runs)
     assert [(g.label, [r.seed for r in g.runs]) for g in groups] == [("clearance_0.20", [0]), ("paper", [0, 1])]
-    fig = plots.learning_curves_figure({g.label: [r.episodes for r in g.runs] for g in groups}, "t")
+    curves, colors = plots._lines(groups, plots.default_colors([g.label for g in groups]), lambda r: r.episodes,
+                                  lambda frame: not frame.empty)
+    fig = plots.learning_curves_figure(curves, "t", colors)
     assert [line.get_label() for line in fig.axes[0].lines] == ["clearance_0.20", "paper (2 seeds)"]
     assert "Fig. 8" in plots.foot_heights_title([g.config for g in groups])
     fig = plots.foot_heights_figure({g.label: g.evaluation() for g in groups}, "t")
@@ -220,3 +223,26 @@ def test_a_figure_named_after_a_run_with_dots_keeps_its_whole_name(tmp_path):
     written = plots.save_snapshot_strip([snapshot, snapshot], ["a", "b"], stem)
     assert sorted(path.name for path in written) == [f"{stem.name}.pdf", f"{stem.name}.png"]
     assert all(path.is_file() for path in written)
+
+
+def test_a_legend_counts_seeds_only_where_they_differ():
+    assert plots.legend_label("clearance_0.20", [0, 0]) == "clearance_0.20 (2 runs)"
+    assert plots.legend_label("clearance_0.20", [0, 1, 2]) == "clearance_0.20 (3 seeds)"
+    assert plots.legend_label("clearance_0.20", [3]) == "clearance_0.20"
+
+
+def test_an_evaluation_panel_with_nothing_measured_is_left_out():
+    fallen = pd.DataFrame({"timesteps": [256, 512], "wall_s": [1.0, 2.0], "walks": [0, 0],
+                           "survival_steps": [30.0, 41.0], "velocity_error": [float("nan")] * 2})
+    fig = plots.evaluations_figure({"none": [fallen]}, 600)
+    assert [ax.get_ylabel() for ax in fig.axes] == ["evaluation survival steps (mean)"] * 2
+    measured = fallen.assign(velocity_error=[0.3, 0.2])
+    assert len(plots.evaluations_figure({"none": [fallen], "unnormalized": [measured]}, 600).axes) == 4
+
+
+def test_the_summary_names_the_runs_that_have_not_walked_yet():
+    table = pd.DataFrame([{column: None for column in plots.STYLE_SUMMARY_COLUMNS}] * 2)
+    table["run"] = ["walking", "falling"]
+    table["walks_at_end"] = [True, False]
+    table["samples_to_walk"] = [2097152.0, float("nan")]
+    assert "No evaluation during training has walked yet: falling." in plots.summary_markdown(table)

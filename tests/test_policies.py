@@ -63,7 +63,11 @@ def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwr
     policies.save_policy(policy, best.model, 1024)
     shutil.copy(run.config, best.config)
     run.evaluations.write_text("timesteps,walks\n1024,0\n2048,0\n")
+    with pytest.raises(RunFolderError, match="best/'s evaluation did not walk; .* or ship it anyway with --force"):
+        policies.ship(tiny_run, tmp_path / "policies" / "tiny")
+    (best.root / runs.BEST_EVALUATION).write_text(json.dumps({"evaluation": {"timesteps": 1024, "walks": True}}))
     shipped = policies.ship(tiny_run, tmp_path / "policies" / "tiny")
+    assert (shipped.root / runs.HISTORY_FILE).read_text() == (run.root / runs.HISTORY_FILE).read_text()
     np.testing.assert_array_equal(_actions(gaitlab.load_policy(shipped.root)), _actions(policy))
     assert policies.load(shipped.root)[1].timesteps == 1024
     assert runs.read_csv(shipped.evaluations).timesteps.tolist() == [1024]
@@ -79,18 +83,20 @@ def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwr
 def test_ship_another_model_file_of_the_run_as_the_policy_alone(tiny_run, tmp_path):
     run = runs.RunPaths(tiny_run)
     policy, source = policies.load(run.model)  # the final model: a full PPO archive
-    shipped = policies.ship(tiny_run, tmp_path / "final", model=run.model)
+    with pytest.raises(RunFolderError, match="no evaluation during training walked"):
+        policies.ship(tiny_run, tmp_path / "final", model=run.model)
+    shipped = policies.ship(tiny_run, tmp_path / "final", model=run.model, force=True)
     np.testing.assert_array_equal(_actions(gaitlab.load_policy(shipped.root)), _actions(policy))
     assert not policies._is_algorithm_archive(shipped.model.read_bytes())  # no optimizer state
     assert json.loads((shipped.root / policies.SHIPPED_FROM).read_text())["sha256"] == source.sha256
     assert runs.read_csv(shipped.episodes).timesteps.max() <= source.timesteps
     with pytest.raises(RunFolderError, match="no such model file"):
-        policies.ship(tiny_run, tmp_path / "missing", model=tmp_path / "nothing.zip")
+        policies.ship(tiny_run, tmp_path / "missing", model=tmp_path / "nothing.zip", force=True)
     assert not (tmp_path / "missing").exists()
     foreign = shutil.copy(run.model, tmp_path / "foreign.zip")  # another run's file would get this run's config
     with pytest.raises(RunFolderError, match="not a model file of"):
-        policies.ship(tiny_run, tmp_path / "foreign", model=foreign)
+        policies.ship(tiny_run, tmp_path / "foreign", model=foreign, force=True)
     config.save(config.load(run.config, ["style=range"], allow_groups=True), run.config)
     with pytest.raises(ConfigError, match="the policy observes 43 values, the env of this config gives 46"):
-        policies.ship(tiny_run, tmp_path / "unfit", model=run.model)
+        policies.ship(tiny_run, tmp_path / "unfit", model=run.model, force=True)
     assert not (tmp_path / "foreign").exists() and not (tmp_path / "unfit").exists()

@@ -68,8 +68,18 @@ def test_resume_continues_without_duplicated_or_lost_rows(tiny_overrides):
 
 def test_resume_of_a_finished_run_says_how_to_extend_it(tiny_overrides):
     run = train(compose([*tiny_overrides, "train.total_timesteps=256", "run.name=done"]))
-    with pytest.raises(Exception, match="raise train.total_timesteps"):
+    with pytest.raises(Exception, match="is complete, .*raise train.total_timesteps"):
         resume(run.root)
+
+
+def test_a_run_stopped_after_its_last_sample_but_not_marked_completed_is_completed_by_resume(tiny_overrides):
+    run = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.checkpoint_every=256", "run.name=late"]))
+    run.model.unlink()
+    runs.write_status(run, runs.INTERRUPTED, timesteps=512, signal="SIGINT")  # Ctrl-C before it was marked completed
+    resume(run.root)
+    assert runs.read_status(run)["state"] == runs.COMPLETED and run.model.is_file()
+    assert runs.read_status(run)["timesteps"] == 512
+    assert runs.read_history(run)[-1]["event"] == "resume"
 
 
 def test_a_crash_marks_the_run_failed_with_its_traceback(tiny_overrides, monkeypatch):
@@ -220,7 +230,7 @@ def test_a_learning_rate_half_life_halves_the_rate_every_that_many_samples(tiny_
 
     rate = learning_rate(compose(["ppo.learning_rate_half_life=1000", "train.total_timesteps=4000"]))
     assert [rate(1 - samples / 4000) for samples in (0, 1000, 3000)] == pytest.approx([3e-4, 1.5e-4, 3.75e-5])
-    with pytest.raises(ConfigError, match="choose one"):
+    with pytest.raises(ConfigError, match="both set the learning rate; set one of them to null"):
         compose(["ppo.learning_rate_half_life=1000", "ppo.desired_kl=0.01"])
     run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "ppo.learning_rate_half_life=512",
                          "run.name=half"]))
@@ -241,3 +251,25 @@ def test_the_action_std_stays_under_its_halving_ceiling_and_above_its_floor(tiny
         assert std <= max(0.3, 0.5 ** ((samples - 512) / 512)) * 1.01
     assert logged["train/std"].iloc[-1] == pytest.approx(0.3, abs=0.01)
     assert PPO.load(run.model).policy.log_std.exp().min().item() >= 0.3 - 1e-6
+
+
+def test_rotation_keeps_a_checkpoint_that_an_evaluation_names(tiny_overrides, tmp_path):
+    from gaitlab.evaluate import evaluate
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "train.checkpoint_every=256", "run.name=kept"]))
+    oldest = checkpoints(run)[0]
+    evaluate(run.root, episodes=1, checkpoint=oldest[1])
+    resume(run.root, ["train.total_timesteps=2048"])
+    kept = [timesteps for timesteps, _ in checkpoints(run)]
+    assert kept == [oldest[0], 1536, 1792, 2048]
+
+
+def test_tensorboard_logs_beside_the_csv_logs_with_the_evaluations(tiny_overrides):
+    run = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.tensorboard=true", "train.eval_every=256",
+                         "train.eval_episodes_during=1", "run.name=tb"]))
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    [events] = (run.root / "tensorboard").rglob("events.out.tfevents.*")
+    tags = EventAccumulator(str(events)).Reload().Tags()["scalars"]
+    assert {"eval/survival_steps", "eval/in_style", "train/approx_kl", "time/fps"} <= set(tags)
+    assert runs.read_csv(run.progress)["time/total_timesteps"].tolist() == [256, 512]  # the CSV logs as before

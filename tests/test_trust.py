@@ -49,9 +49,13 @@ def test_a_torn_newest_checkpoint_falls_back_to_the_one_before_and_pruning_keeps
 
 def test_a_resume_that_would_change_the_experiment_is_refused_and_points_to_branching(checkpointed):
     before = _logs(checkpointed)
-    with pytest.raises(ConfigError, match=r"style.clearance: a resume continues the same experiment.*"
-                                          r"resume=.*/checkpoints/step_<N>.zip style.clearance=0.2"):
+    newest = runs.checkpoints(runs.RunPaths(checkpointed.root))[-1][1]
+    with pytest.raises(ConfigError, match=r"style.clearance: a resume continues the same experiment.*branch a new run: "
+                                          rf"gaitlab train resume={newest} style.clearance=0.2 train.total_timesteps=2048$"):
         resume(checkpointed.root, ["style.clearance=0.2", "train.total_timesteps=2048"])
+    with pytest.raises(ConfigError, match=r"^style=clearance_0.20: a resume .* keeps its config groups; .*"
+                                          rf"gaitlab train resume={newest} style=clearance_0.20$"):
+        resume(checkpointed.root, ["style=clearance_0.20"])
     with pytest.raises(ConfigError, match="ppo.learning_rate"):
         resume(checkpointed.root, ["ppo.learning_rate=1e-4"])
     assert _logs(checkpointed) == before
@@ -108,5 +112,5 @@ def test_an_evaluation_records_what_it_evaluated(tiny_run, capsys):
     assert result["model"]["path"] == str(newest[1]) and result["model"]["timesteps"] == newest[0]
     assert len(result["model"]["sha256"]) == 64 and result["overrides"] == ["task.episode_steps=10"]
     assert "using its newest checkpoint" in capsys.readouterr().err
-    written = json.loads((tiny_run / "eval" / "metrics.json").read_text())
+    written = json.loads((tiny_run / "eval" / "task.episode_steps=10" / "metrics.json").read_text())
     assert written["model"] == result["model"] and written["gaitlab"]

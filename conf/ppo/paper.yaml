@@ -20,6 +20,7 @@ learning_rate_half_life: null  # samples: the rate halves every this many (off i
 target_kl: null
 std_half_life: null  # samples: the action std's ceiling halves every this many (off in the paper)
 std_floor: null      # the action std never falls below this (off in the paper)
+style_curriculum: null  # the asked style from the first sample (the paper)
 normalize_observations: false
 policy_kwargs:
   net_arch:

@@ -21,6 +21,7 @@ learning_rate_half_life: 1000000  # samples: the rate halves every this many (nu
 target_kl: 0.03
 std_half_life: 1000000  # samples: the action std's ceiling halves every this many (null: no ceiling)
 std_floor: 0.1       # the action std never falls below this
+style_curriculum: null  # [start, end] samples: the paper's style, then moving to the asked one (gaitlab.curriculum); null: off
 normalize_observations: true
 policy_kwargs:
   net_arch:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from typing import Any
@@ -11,7 +12,7 @@ import mujoco
 import numpy as np
 
 from gaitlab import conditioning, reference, reward
-from gaitlab.config import Config, StyleConfig, compose
+from gaitlab.config import STYLE_KEYS, Config, StyleConfig, compose, is_range
 from gaitlab.errors import GaitlabError, first_line
 from gaitlab.envs.robot import CassieLayout, build_model, instability_count
 
@@ -71,6 +72,7 @@ class CassieSineEnv(gym.Env):
         self.control_period = cfg.sim.control_period
         self.style: StyleConfig
         self.command: np.ndarray
+        self.task_style = cfg.style  # what each episode's style is drawn from; `follow_style` changes it
         self._draw_task()
         self._nominal_targets = np.tile(np.asarray(cfg.robot.nominal_targets, dtype=float), 2)
         limit = cfg.robot.action_limit
@@ -152,6 +154,15 @@ class CassieSineEnv(gym.Env):
         self.style = style
         self.command = np.asarray(command, dtype=float)
         self._command_speed = float(np.linalg.norm(self.command))
+
+    def follow_style(self, style: StyleConfig) -> None:
+        """Train on `style` instead of the config's (a style curriculum, gaitlab.curriculum): its fixed
+        keys apply from now on, through `switch`, and later episodes draw from it."""
+        self.task_style = style
+        now = dataclasses.replace(self.style, **{key: getattr(style, key) for key in STYLE_KEYS
+                                                 if not is_range(getattr(style, key))})
+        if now != self.style:
+            self.switch(now, self.command)
 
     # --- gymnasium API ------------------------------------------------------------------------
 
@@ -237,7 +248,7 @@ class CassieSineEnv(gym.Env):
     def _draw_task(self, switching: bool = False) -> None:
         """The episode's style and command, drawn where the config holds ranges (no draws otherwise)."""
         cfg = self.config
-        style = conditioning.draw_style(cfg.style, self.np_random)
+        style = conditioning.draw_style(self.task_style, self.np_random)
         command = conditioning.draw_command(cfg.command, self.np_random)
         if switching:
             self.switch(style, command)

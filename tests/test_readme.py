@@ -1,0 +1,70 @@
+"""The commands that README.md and `gaitlab train --help` show run as written: their config parses.
+
+Trainings are not started (each would take an hour): every `gaitlab train` line composes its
+config (a branch from a checkpoint, against a saved recipe config), every `gaitlab sweep` line
+plans its study, and every `gaitlab eval` line's overrides load against the policy it names.
+"""
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from gaitlab import config
+from gaitlab.cli import app
+from gaitlab.sweep import plan
+
+ROOT = Path(__file__).resolve().parents[1]
+ANY_STYLE = ROOT / "assets" / "policies" / "any-style"
+
+
+def _commands(text: str) -> list[list[str]]:
+    """The `gaitlab ...` commands of indented code lines, without their trailing comments."""
+    commands = []
+    for line in text.splitlines():
+        code = line.strip()
+        if line.startswith("    ") and code.startswith("gaitlab "):
+            commands.append(shlex.split(code.split("  #", 1)[0]))
+    return commands
+
+
+README = _commands((ROOT / "README.md").read_text())
+TRAIN_HELP = _commands(CliRunner().invoke(app, ["train", "--help"], terminal_width=200).stdout.replace("\n  ", "\n    "))
+
+
+def _check(command: list[str]) -> None:
+    verb, args = command[1], [arg for arg in command[2:] if not arg.startswith("--")]
+    if verb == "train":
+        resume = [arg for arg in args if arg.startswith("resume=")]
+        rest = [arg for arg in args if not arg.startswith("resume=")]
+        if not resume:
+            config.compose(rest)
+        elif resume[0].endswith(".zip"):  # a branch: a new experiment from a recipe run's config
+            config.from_container(config.to_container(config.compose([])), rest, allow_groups=True)
+        else:  # a resume may change only what does not change the experiment
+            assert all(config.override_key(arg) in config.EXPERIMENT_NEUTRAL_KEYS for arg in rest), command
+    elif verb == "sweep":
+        plan([arg for arg in args if not arg.startswith("resume=")])
+    elif verb == "eval" and len(args) > 1:
+        run = Path(args[0]) if (ROOT / args[0]).exists() else ANY_STYLE
+        config.load(ROOT / run / "config.yaml", [arg for arg in args[1:] if "=" in arg], allow_groups=True)
+
+
+@pytest.mark.parametrize("command", README + TRAIN_HELP, ids=" ".join)
+def test_each_documented_command_parses_as_written(command):
+    _check(command)
+
+
+def test_the_documented_options_exist():
+    for command in README:
+        options = [arg.split("=")[0] for arg in command if arg.startswith("--")]
+        if options:
+            helped = CliRunner().invoke(app, [command[1], "--help"], terminal_width=200).stdout
+            assert all(re.search(rf"{option}\b", helped) for option in options), command
+
+
+def test_the_top_level_help_gives_each_command_a_whole_line():
+    helped = CliRunner().invoke(app, ["--help"], terminal_width=200).stdout
+    assert not re.search(r"\(e\.g\.\s*$", helped, re.MULTILINE)
