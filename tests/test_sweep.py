@@ -364,3 +364,16 @@ def test_reuse_of_a_run_with_another_config_or_of_no_run_is_one_line(tmp_path, t
     result = CliRunner().invoke(app, ["sweep", "--launcher", "local", "ablation=normalization", *TINY,
                                       f"reuse={other}", f"run.root={tmp_path / 's'}"])
     assert result.exit_code == 2 and not (tmp_path / "s").exists()
+
+
+@pytest.mark.slow
+def test_a_study_whose_run_was_stopped_at_its_budget_before_completing_finishes_on_resume(tmp_path):
+    study = [*TINY_STUDY[:-1], "seeds=1", "train.total_timesteps=512", "train.torch_threads=1", f"run.root={tmp_path}"]
+    folder = sweep.run_study(study, LOCAL)
+    stopped = runs.RunPaths(folder / "none-seed0")
+    stopped.model.unlink()  # Ctrl-C after the last sample, before the run was marked completed
+    runs.write_status(stopped, runs.INTERRUPTED, timesteps=512, signal="SIGINT")
+    assert sweep.run_study([*study, f"resume={folder}"], LOCAL) == folder
+    summary = pd.read_csv(folder / "summary.csv")
+    assert list(summary.run) == RUN_NAMES[:2] and (summary.state == "completed").all()
+    assert stopped.model.is_file() and runs.read_status(stopped)["timesteps"] == 512
