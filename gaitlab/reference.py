@@ -20,8 +20,14 @@ def foot_height_targets(gait_phase: np.ndarray | float, style: StyleConfig) -> n
 
     Vectorised: any phase shape (...) gives (..., 2).
     """
+    return clipped_sine(gait_phase, style.amplitude, style.offset)
+
+
+def clipped_sine(gait_phase: np.ndarray | float, amplitude: np.ndarray | float, offset: np.ndarray | float) -> np.ndarray:
+    """max(0, h sin(phase + shift) - dh) per foot (eq. 11-12) for amplitudes h and offsets dh (m) of
+    the phases' shape (...), e.g. one per env; gives (..., 2)."""
     sine = np.sin(np.asarray(gait_phase)[..., None] + FOOT_PHASE_SHIFTS)
-    return np.maximum(0.0, style.amplitude * sine - style.offset)
+    return np.maximum(0.0, np.asarray(amplitude)[..., None] * sine - np.asarray(offset)[..., None])
 
 
 def reference_heights(time: np.ndarray | float, style: StyleConfig, phase_offset: float = 0.0) -> np.ndarray:

@@ -1,8 +1,9 @@
 """An SB3 VecEnv that steps its envs' MjData in a thread pool.
 
-`mj_step` releases the GIL, so threads step several envs at once while the Python around it
-(observation, reward) stays short. Each thread owns a fixed, contiguous slice of envs, so results
-do not depend on scheduling: for a given seed they equal stepping the envs one by one.
+`mj_step` releases the GIL, so threads step the physics of several envs at once; termination,
+reward and observation then follow for all envs in one numpy pass (`finish_steps`). Each thread
+owns a fixed, contiguous slice of envs, and no env's result depends on another's, so for a given
+seed the results equal stepping the envs one by one.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from gaitlab.config import Config, default_threads
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.cassie import CassieSineEnv, finish_steps
 from gaitlab.envs.robot import build_model
 
 
@@ -56,10 +57,19 @@ class ThreadedVecEnv(VecEnv):
 
     def step_wait(self):
         if self._pool is None:
-            self._step_slice(range(self.num_envs))
+            self._advance(range(self.num_envs))
         else:
-            for future in [self._pool.submit(self._step_slice, part) for part in self._slices]:
+            for future in [self._pool.submit(self._advance, part) for part in self._slices]:
                 future.result()
+        rewards, terminated, truncated, infos = finish_steps(self.envs, self._obs)
+        self._rewards[:] = rewards
+        self._dones[:] = terminated | truncated
+        for i in np.flatnonzero(self._dones):
+            infos[i]["terminal_observation"] = self._obs[i].copy()
+            self.reset_infos[i] = self.envs[i].reset_into(self._obs[i])
+        for info, end in zip(infos, truncated & ~terminated):
+            info["TimeLimit.truncated"] = bool(end)
+        self._infos = infos
         # SB3 keeps the previous observation while the next is written, so hand out a copy.
         return self._obs.copy(), self._rewards.copy(), self._dones.copy(), list(self._infos)
 
@@ -87,14 +97,7 @@ class ThreadedVecEnv(VecEnv):
 
     # --- the hot path ---------------------------------------------------------------------------
 
-    def _step_slice(self, indices: range) -> None:
+    def _advance(self, indices: range) -> None:
+        """The physics of one slice of envs (`mj_step` releases the GIL, so slices run in parallel)."""
         for i in indices:
-            env, obs = self.envs[i], self._obs[i]
-            reward, terminated, truncated, info = env.step_into(self._actions[i], obs)
-            self._rewards[i] = reward
-            self._dones[i] = terminated or truncated
-            info["TimeLimit.truncated"] = truncated and not terminated
-            if terminated or truncated:
-                info["terminal_observation"] = obs.copy()
-                self.reset_infos[i] = env.reset_into(obs)
-            self._infos[i] = info
+            self.envs[i].advance(self._actions[i])

@@ -84,15 +84,15 @@ def test_a_run_stopped_after_its_last_sample_but_not_marked_completed_is_complet
 
 def test_a_crash_marks_the_run_failed_with_its_traceback(tiny_overrides, monkeypatch):
     calls = {"n": 0}
-    original = CassieSineEnv.step_into
+    original = CassieSineEnv.advance
 
-    def failing(self, action, obs):
+    def failing(self, action):
         calls["n"] += 1
         if calls["n"] == 300:
             raise RuntimeError("simulated crash")
-        return original(self, action, obs)
+        return original(self, action)
 
-    monkeypatch.setattr(CassieSineEnv, "step_into", failing)
+    monkeypatch.setattr(CassieSineEnv, "advance", failing)
     with pytest.raises(RunFailed, match="simulated crash.*error.log"):
         train(compose([*tiny_overrides, "train.total_timesteps=2048", "run.name=crash"]))
     run = runs.RunPaths(Path(tiny_overrides[-1].split("=", 1)[1]) / "crash")

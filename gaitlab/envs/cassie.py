@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from typing import Any
+from typing import Any, Sequence
 
 import gymnasium as gym
 import mujoco
@@ -14,7 +14,7 @@ import numpy as np
 from gaitlab import conditioning, reference, reward
 from gaitlab.config import STYLE_KEYS, Config, StyleConfig, compose, is_range
 from gaitlab.errors import GaitlabError, first_line
-from gaitlab.envs.robot import CassieLayout, build_model, instability_count
+from gaitlab.envs.robot import INSTABILITY_WARNINGS, CassieLayout, build_model, instability_count
 
 OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
 ACTION_SIZE = 10
@@ -143,7 +143,7 @@ class CassieSineEnv(gym.Env):
     def observation(self) -> np.ndarray:
         """The observation of the state now, e.g. after a `switch`."""
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
-        self._observe(obs)
+        observe([self], obs[None])
         return obs
 
     def switch(self, style: StyleConfig, command: np.ndarray) -> None:
@@ -188,41 +188,23 @@ class CassieSineEnv(gym.Env):
         phase_offset = math.pi * right_first
         self._draw_task()
         self._begin_episode(phase_offset)
-        self._observe(obs)
+        observe([self], obs[None])
         return {"phase": self.phase}
 
     def step_into(self, action: np.ndarray, obs: np.ndarray) -> tuple[float, bool, bool, dict[str, Any]]:
         """`step` that writes the observation into `obs`; returns (reward, terminated, truncated, info)."""
+        self.advance(action)
+        rewards, terminated, truncated, infos = finish_steps([self], obs[None])
+        return float(rewards[0]), bool(terminated[0]), bool(truncated[0]), infos[0]
+
+    def advance(self, action: np.ndarray) -> None:
+        """The physics of one control step: the PD targets of `action`, then `mj_step(nstep=substeps)`.
+        `finish_steps` does the rest of the step (a vector env, for all its envs at once)."""
         limit = self.config.robot.action_limit
         self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets + np.clip(action, -limit, limit)
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
         self._steps += 1
-
-        cause = self._termination_cause()
-        terms = self._reward_terms(terminated=bool(cause))
-        terminated = bool(cause)
-        truncated = not terminated and self._steps >= self.config.task.episode_steps
-        self._accumulate(terms)
-        info = {
-            "phase": self.phase,
-            "h_ref": terms.pop("h_ref"),
-            "h_foot": terms.pop("h_foot"),
-            "command": self.command.copy(),
-            "style": self.style,
-            "target_pos": self._target.copy(),
-            **terms,
-            "termination": cause,
-        }
-        resample = self.config.task.resample_every
-        if resample and self._steps % resample == 0 and not (terminated or truncated):
-            self._draw_task(switching=True)
-        self._observe(obs)
-        if cause == UNSTABLE:
-            np.nan_to_num(obs, copy=False, posinf=0.0, neginf=0.0)
-        if terminated or truncated:
-            info["episode"] = self._episode_summary(terminated, truncated, cause)
-        return info["reward"], terminated, truncated, info
 
     def render(self):
         if self._renderer is None:
@@ -262,77 +244,13 @@ class CassieSineEnv(gym.Env):
         self._steps = 0
         self._instabilities = instability_count(self.data)
         self._sums = dict.fromkeys(("r_imitation_nominal", "r_imitation", "r_performance", "reward"), 0.0)
-        self._update_target()
+        self._target[:2] = self._path()
+        self._target[2] = self.config.task.nominal_pelvis_height
 
     def _path(self) -> np.ndarray:
         """[x, y] of the commanded path now: the command integrated from the start (m)."""
         since, position = self._path_anchor
         return position + self.command * (self.time - since)
-
-    def _update_target(self) -> None:
-        """[x_t, y_t, z_t] of eq. 9: the commanded path, at nominal pelvis height."""
-        task = self.config.task
-        self._target[:2] = self._path()
-        self._target[2] = task.nominal_pelvis_height
-        if task.truncate_target:
-            # The authors build the target in an integer array, truncating it to whole metres.
-            np.trunc(self._target, out=self._target)
-
-    def _termination_cause(self) -> str:
-        task = self.config.task
-        self._update_target()
-        if instability_count(self.data) != self._instabilities or not np.isfinite(self.data.qpos).all():
-            return UNSTABLE
-        position = self.pelvis_position()
-        if not task.min_pelvis_height <= position[2] <= task.max_pelvis_height:
-            return PELVIS_HEIGHT
-        if np.linalg.norm(position - self._target) > task.tracking_radius + self._command_speed:
-            return TRACKING
-        return ""
-
-    def _reward_terms(self, terminated: bool) -> dict[str, Any]:
-        cfg = self.config
-        h_ref = reference.foot_height_targets(self.phase, self.style)
-        h_foot = self.foot_heights()
-        nominal = float(reward.nominal_imitation(h_ref, h_foot))
-        imitation = float(reward.imitation(nominal, cfg.ablation))
-        velocity = self.pelvis_velocity()
-        performance = float(reward.performance(
-            reward.velocity_penalty(velocity[:3], self.command, cfg.task.penalize_vertical_velocity,
-                                    cfg.task.max_velocity_scale),
-            reward.orientation_penalty(self.pelvis_quaternion()),
-        ))
-        regularization = float(reward.regularization(self.shin_angles()))
-        termination = float(reward.termination(terminated))
-        total = float(reward.total(imitation, performance, regularization, termination, cfg.ablation))
-        return {
-            "h_ref": h_ref,
-            "h_foot": h_foot,
-            "r_imitation_nominal": nominal,
-            "r_imitation": imitation,
-            "r_performance": performance,
-            "r_regularization": regularization,
-            "r_termination": termination,
-            "reward": total,
-        }
-
-    def _observe(self, obs: np.ndarray) -> None:
-        qpos, qvel, layout = self.data.qpos, self.data.qvel, self.layout
-        obs[0] = self.pelvis_position()[2]
-        obs[1:5] = self.pelvis_quaternion()
-        obs[5:19] = qpos[layout.joint_qpos]
-        obs[19:25] = qvel[layout.root_qvel]
-        obs[25:39] = qvel[layout.joint_qvel]
-        phase = self.phase
-        obs[39] = math.sin(phase)
-        obs[40] = math.cos(phase)
-        obs[41:43] = self.command
-        end = OBS_SIZE
-        if self.config.style.observed:
-            end += conditioning.STYLE_OBSERVATION_SIZE
-            obs[OBS_SIZE:end] = conditioning.style_observation(self.style)
-        if self.config.task.observe_path_offset:
-            obs[end:end + PATH_OFFSET_SIZE] = self._path() - self.pelvis_position()[:2]
 
     def _accumulate(self, terms: dict[str, Any]) -> None:
         for key in self._sums:
@@ -352,6 +270,113 @@ class CassieSineEnv(gym.Env):
             "truncated": truncated,
             "termination": cause,
         }
+
+
+def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                          list[dict[str, Any]]]:
+    """The rest of a control step after each env's `advance`, for envs of one config and model.
+
+    Termination (eq. 8-9) and the reward's terms (eq. 1-10) are computed for all envs in one numpy
+    pass, then each env's own bookkeeping runs (episode sums, a new draw of a ranged style, the
+    episode's summary), then the observations (`observe`). A row's result does not depend on the
+    other envs, so a vector env's step equals stepping its envs one by one.
+
+    Args:
+        envs: envs that have just `advance`d.
+        obs: (len(envs), observation size) array that receives the observations.
+
+    Returns:
+        rewards, terminated and truncated (arrays over the envs) and one info dict per env.
+    """
+    cfg, layout = envs[0].config, envs[0].layout
+    task = cfg.task
+    rows = np.array([(env._steps, *env._phase_anchor, env.style.period, env.style.amplitude, env.style.offset,
+                      env._path_anchor[0], *env._path_anchor[1], *env.command, env._command_speed, env._instabilities)
+                     for env in envs], dtype=float)
+    (steps, phase_since, phase_then, period, amplitude, offset, path_since, path_x, path_y, command_x, command_y,
+     command_speed, instabilities) = rows.T
+    command = rows[:, 9:11]
+    xpos = np.stack([env.data.xpos for env in envs])
+    pelvis = xpos[:, layout.pelvis_body]
+    quaternion = np.stack([env.data.xquat[layout.pelvis_body] for env in envs])
+    qpos = np.stack([env.data.qpos for env in envs])
+    qvel = np.stack([env.data.qvel for env in envs])
+    warnings = np.stack([env.data.warning.number for env in envs])
+
+    time = steps * envs[0].control_period
+    phase = reference.phase(time - phase_since, period, phase_then)
+    target = np.empty((len(envs), 3))
+    target[:, :2] = rows[:, 7:9] + command * (time - path_since)[:, None]  # the commanded path (eq. 9)
+    target[:, 2] = task.nominal_pelvis_height
+    if task.truncate_target:
+        np.trunc(target, out=target)  # the authors build the target in an integer array, truncating it to whole metres
+
+    unstable = (warnings[:, INSTABILITY_WARNINGS].sum(axis=1) != instabilities) | ~np.isfinite(qpos).all(axis=1)
+    low_or_high = ~((task.min_pelvis_height <= pelvis[:, 2]) & (pelvis[:, 2] <= task.max_pelvis_height))
+    strayed = np.linalg.norm(pelvis - target, axis=-1) > task.tracking_radius + command_speed
+    causes = np.select([unstable, low_or_high, strayed], [UNSTABLE, PELVIS_HEIGHT, TRACKING], "")
+    terminated = causes != ""
+    truncated = ~terminated & (steps >= task.episode_steps)
+
+    h_ref = reference.clipped_sine(phase, amplitude, offset)
+    h_foot = xpos[:, layout.foot_bodies, 2] - cfg.robot.foot_height_offset
+    nominal = reward.nominal_imitation(h_ref, h_foot)
+    imitation = reward.imitation(nominal, cfg.ablation)
+    performance = reward.performance(
+        reward.velocity_penalty(qvel[:, layout.root_qvel][:, :3], command, task.penalize_vertical_velocity,
+                                task.max_velocity_scale),
+        reward.orientation_penalty(quaternion),
+    )
+    regularization = reward.regularization(qpos[:, layout.shin_qpos])
+    termination = reward.termination(terminated)
+    total = reward.total(imitation, performance, regularization, termination, cfg.ablation)
+
+    infos = []
+    for i, env in enumerate(envs):
+        env._target[:] = target[i]
+        terms = {"r_imitation_nominal": float(nominal[i]), "r_imitation": float(imitation[i]),
+                 "r_performance": float(performance[i]), "r_regularization": float(regularization[i]),
+                 "r_termination": float(termination[i]), "reward": float(total[i])}
+        env._accumulate(terms)
+        info = {"phase": float(phase[i]), "h_ref": h_ref[i], "h_foot": h_foot[i], "command": env.command.copy(),
+                "style": env.style, "target_pos": target[i].copy(), **terms, "termination": str(causes[i])}
+        done = bool(terminated[i] or truncated[i])
+        if task.resample_every and env._steps % task.resample_every == 0 and not done:
+            env._draw_task(switching=True)
+        if done:
+            info["episode"] = env._episode_summary(bool(terminated[i]), bool(truncated[i]), str(causes[i]))
+        infos.append(info)
+    observe(envs, obs, phase)
+    if unstable.any():  # a diverged state's observation, made finite for the policy
+        obs[unstable] = np.nan_to_num(obs[unstable], posinf=0.0, neginf=0.0)
+    return total, terminated, truncated, infos
+
+
+def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | None = None) -> None:
+    """Writes each env's observation of its state now into the rows of `obs`: the paper's 43, then the
+    style's (`style.observed`) and the path offset's (`task.observe_path_offset`).
+
+    Args:
+        phase: the envs' gait phases, where the caller has them; else each env's `phase`.
+    """
+    cfg, layout = envs[0].config, envs[0].layout
+    phase = np.array([env.phase for env in envs]) if phase is None else phase
+    qpos = np.stack([env.data.qpos for env in envs])
+    qvel = np.stack([env.data.qvel for env in envs])
+    obs[:, 0] = [env.data.xpos[layout.pelvis_body, 2] for env in envs]
+    obs[:, 1:5] = [env.data.xquat[layout.pelvis_body] for env in envs]
+    obs[:, 5:19] = qpos[:, layout.joint_qpos]
+    obs[:, 19:25] = qvel[:, layout.root_qvel]
+    obs[:, 25:39] = qvel[:, layout.joint_qvel]
+    obs[:, 39] = np.sin(phase)
+    obs[:, 40] = np.cos(phase)
+    obs[:, 41:43] = [env.command for env in envs]
+    end = OBS_SIZE
+    if cfg.style.observed:
+        end += conditioning.STYLE_OBSERVATION_SIZE
+        obs[:, OBS_SIZE:end] = [conditioning.style_observation(env.style) for env in envs]
+    if cfg.task.observe_path_offset:
+        obs[:, end:end + PATH_OFFSET_SIZE] = [env._path() - env.data.xpos[layout.pelvis_body, :2] for env in envs]
 
 
 FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
