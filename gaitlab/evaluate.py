@@ -30,7 +30,7 @@ from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_r
 STEP_COLUMNS = (
     "episode", "step", "t", "phase",
     "h_ref_left", "h_ref_right", "h_foot_left", "h_foot_right", "v_foot_left", "v_foot_right",
-    "contact_left", "contact_right",
+    "contact_left", "contact_right", "load_left", "load_right",
     "pelvis_x", "pelvis_y", "pelvis_z", "pelvis_vx", "pelvis_vy",
     *metrics.COMMAND_COLUMNS, *metrics.STYLE_COLUMNS,
 )
@@ -208,7 +208,7 @@ def _one_torch_thread() -> Iterator[None]:
 def _record(env: CassieSineEnv, info: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {"step": round(env.time / env.control_period), "t": env.time, "phase": info["phase"]}
     per_foot = {"h_ref": info["h_ref"], "h_foot": info["h_foot"], "v_foot": env.foot_vertical_velocities(),
-                "contact": env.foot_contacts()}
+                "contact": env.foot_contacts(), "load": env.foot_loads()}
     for quantity, values in per_foot.items():
         for side, value in zip(metrics.SIDES, values):
             row[f"{quantity}_{side}"] = value.item()

@@ -31,6 +31,7 @@ METRIC_KEYS = (
     "clearance",
     "clearance_target",
     "double_support_fraction",
+    "loaded_double_support_fraction",
     "double_support_fraction_target",
     "stride_period",
     "stride_period_target",
@@ -161,6 +162,20 @@ def double_support_fraction(contact: np.ndarray, time: np.ndarray, warmup: float
     return _mean(both[np.asarray(time) > warmup])
 
 
+# Share of the robot's weight from which a foot counts as bearing load, for the force-based double
+# support: a foot that touches the floor with its edge while the other carries the robot is not
+# standing on it (geometric contact counts it from a few millimetres up).
+WEIGHT_BEARING_SHARE = 0.05
+
+
+def loaded_double_support_fraction(load: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
+    """Share of the steps after `warmup` (s) in which both feet bear at least WEIGHT_BEARING_SHARE of
+    the robot's weight (floor contact force); NaN without such steps. Arguments as
+    `double_support_fraction`, with `load` (n, feet) the share of the weight on each foot."""
+    both = (np.asarray(load, dtype=float) >= WEIGHT_BEARING_SHARE).all(axis=1)
+    return _mean(both[np.asarray(time) > warmup])
+
+
 def velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
     """Mean over the steps after `warmup` (s) of |v_xy - v_c| (m/s, Euclidean norm); NaN without such steps.
 
@@ -271,6 +286,9 @@ def episode_metrics(episode: pd.DataFrame) -> dict[str, float]:
             style.period),
         "clearance": clearance(height, contact),
         "double_support_fraction": double_support_fraction(contact, time),
+        # steps.parquet written before loads were recorded has none: NaN
+        "loaded_double_support_fraction": (loaded_double_support_fraction(feet(episode, "load"), time)
+                                           if "load_left" in episode else math.nan),
         "stride_period": stride_period(contact, height, time),
         "imitation_rmse": imitation_rmse(height, feet(episode, "h_ref")),
         "final_path_error": final_path_error(episode[["pelvis_x", "pelvis_y"]].to_numpy(),

@@ -558,6 +558,8 @@ def summary_markdown(table: pd.DataFrame) -> str:
               "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
               "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "
+              "loaded_double_support_fraction (the same with both feet bearing at least "
+              f"{metrics.WEIGHT_BEARING_SHARE:.0%} of the weight by floor contact force), "
               "stride_period (s, between touch-downs of a foot), imitation_rmse (m, foot height vs. "
               "reference). Each *_target is what the style asks for: h − Δh, 4 asin(Δh/h) / 2π, T."]
     return "\n".join(lines) + "\n"

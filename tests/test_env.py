@@ -229,3 +229,18 @@ def test_foot_vertical_velocity_is_the_rate_of_change_of_foot_height(env):
         rate = (env.foot_heights() - height_before) / env.model.opt.timestep
         # Semi-implicit Euler moves the positions with the step's new velocities.
         np.testing.assert_allclose(env.foot_vertical_velocities(), rate, atol=0.002)
+
+
+def test_both_feet_bear_the_robots_weight_between_them_while_it_sinks_slowly(env):
+    for _ in range(20):  # zero action: the knees give way over about a second
+        env.step(np.zeros(10))
+    loads = env.foot_loads()
+    assert env.foot_contacts().all() and loads == pytest.approx([0.5, 0.5], abs=0.02)
+
+
+def test_loaded_double_support_counts_steps_with_both_feet_bearing_weight():
+    from gaitlab import metrics
+
+    time = np.array([1.0, 2.5, 3.0, 3.5, 4.0])  # the first is in the warm-up
+    load = np.array([[0.5, 0.5], [0.5, 0.5], [0.97, 0.03], [0.9, 0.1], [1.0, 0.0]])
+    assert metrics.loaded_double_support_fraction(load, time) == 0.5  # 0.03 is under the 5 % share

@@ -64,6 +64,7 @@ class CassieSineEnv(gym.Env):
         self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
         self.data = mujoco.MjData(self.model)
         self.layout = CassieLayout.of(self.model)
+        self._weight = float(self.model.body_subtreemass[0] * np.linalg.norm(self.model.opt.gravity))  # N
         # Reset poses for phi0 = 0 and pi: the foot that swings first (the left at 0) stands behind.
         self._reset_qpos = tuple(self.layout.stepping_qpos(self.model, cfg.task.stepping_pose, left_behind)
                                  for left_behind in (True, False))
@@ -124,6 +125,19 @@ class CassieSineEnv(gym.Env):
             for side, foot in enumerate(self.layout.foot_geoms):
                 touching[side] |= any(g in foot for g in geoms)
         return touching
+
+    def foot_loads(self) -> np.ndarray:
+        """[left, right]: the share of the robot's weight that each foot bears, from the normal forces
+        of its contacts (a foot that only touches bears none)."""
+        loads = np.zeros(2)
+        force = np.zeros(6)
+        contacts = self.data.contact
+        for index in range(self.data.ncon):
+            for side, foot in enumerate(self.layout.foot_geoms):
+                if contacts.geom1[index] in foot or contacts.geom2[index] in foot:
+                    mujoco.mj_contactForce(self.model, self.data, index, force)
+                    loads[side] += force[0]  # the normal force, in the contact frame's first axis
+        return loads / self._weight
 
     def shin_angles(self) -> np.ndarray:
         """[left, right] shin spring deflection (rad)."""
