@@ -11,18 +11,18 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-import numpy as np
 import pandas as pd
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import KVWriter
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import curriculum, metrics
+from gaitlab import criteria, curriculum, metrics
 from gaitlab.config import Config, StyleConfig, default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
+# KLAdaptiveRate also for the checkpoints that pickled it as gaitlab.callbacks.KLAdaptiveRate (gaitlab.schedules).
+from gaitlab.schedules import KLAdaptiveRate  # noqa: F401
 
 
 class Clock:
@@ -92,79 +92,6 @@ class TorchSettings(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         torch.set_num_threads(self.update)
-
-
-class KLAdaptiveRate:
-    """A learning rate (an SB3 schedule) that `KLAdaptiveLearningRate` changes between updates.
-
-    It is the model's `learning_rate`, so checkpoints keep its current value.
-    """
-
-    def __init__(self, value: float):
-        self.value = value
-
-    def __call__(self, progress_remaining: float) -> float:
-        return self.value
-
-
-class KLAdaptiveLearningRate(BaseCallback):
-    """rsl_rl's KL-adaptive step size, applied once per update (`ppo.desired_kl`, off in the paper).
-
-    After each update, the learning rate shrinks by 1.5x when the update's mean approx_kl exceeded
-    twice `desired_kl` and grows by 1.5x when it stayed under half of it, within [1e-5, 1e-2].
-    """
-
-    FACTOR, BOUNDS = 1.5, (1e-5, 1e-2)
-
-    def __init__(self, desired_kl: float):
-        super().__init__()
-        self.desired_kl = desired_kl
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_start(self) -> None:
-        kl = self.model.logger.name_to_value.get("train/approx_kl")
-        rate = self.model.learning_rate
-        if kl is None or not isinstance(rate, KLAdaptiveRate):
-            return
-        if kl > 2 * self.desired_kl:
-            rate.value = max(self.BOUNDS[0], rate.value / self.FACTOR)
-        elif kl < self.desired_kl / 2:
-            rate.value = min(self.BOUNDS[1], rate.value * self.FACTOR)
-
-
-class ActionStdBounds(BaseCallback):
-    """Keeps the policy's action std within bounds after each update (`ppo.std_half_life`, `ppo.std_floor`).
-
-    The ceiling starts at the initial std, exp(log_std_init), and halves every `half_life` samples;
-    the floor stays. Early on a wide std explores into the reference's gait, later a narrow one lets
-    the gait settle: a learned std left to itself falls by only ~0.1 per million samples here
-    (docs/results.md). Applied before each rollout, so a rollout and the update that learns from
-    it see the same std.
-    """
-
-    def __init__(self, initial_std: float, half_life: int | None, floor: float | None):
-        super().__init__()
-        self.initial_std, self.half_life, self.floor = initial_std, half_life, floor
-
-    def ceiling(self, samples: int) -> float:
-        return math.inf if self.half_life is None else self.initial_std * 0.5 ** (samples / self.half_life)
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_start(self) -> None:
-        self._bound()
-
-    def _on_training_end(self) -> None:
-        self._bound()  # the saved model, too, within its bounds
-
-    def _bound(self) -> None:
-        low = math.log(self.floor) if self.floor else -math.inf
-        high = max(low, math.log(self.ceiling(self.num_timesteps)))
-        with torch.no_grad():
-            self.model.policy.log_std.clamp_(low, high)
 
 
 class StyleCurriculum(BaseCallback):
@@ -257,25 +184,6 @@ class Checkpointer(BaseCallback):
             self.save()
 
 
-class ProgressWriter(KVWriter):
-    """SB3's logger output as append-only rows of progress.csv."""
-
-    def __init__(self, log: CsvLog):
-        self.log = log
-
-    def write(self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]], step: int = 0) -> None:
-        self.log.append({key: _plain(value) for key, value in key_values.items()})
-
-    def close(self) -> None:
-        pass
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    return value
-
-
 EVAL_COLUMNS = ["timesteps", "wall_s", "survival_steps", "survival_min", "velocity_error", "clearance",
                 "stride_period", "imitation_rmse", "walks", "in_style", "eval_s"]
 EVAL_SEED = 1_000_000  # evaluation episode i resets with seed EVAL_SEED + i, a seed no training env gets
@@ -285,7 +193,7 @@ class PeriodicEvaluation(BaseCallback):
     """Every `train.eval_every` samples and at the end: deterministic episodes and a row of eval.csv.
 
     Keeps the best policy so far in RUN/best/ (policy-only model.zip, the run's config.yaml and the
-    evaluation that chose it): one in style (metrics.in_style) beats one that only walks, which beats
+    evaluation that chose it): one in style (criteria.in_style) beats one that only walks, which beats
     one that does not, then the lower velocity error; before any walks, the longer mean survival,
     then the lower velocity error. Asks training to stop once `train.stop_after_in_style` evaluations
     in a row walked in style. A stop by a signal skips the final evaluation, so that the checkpoint
@@ -300,7 +208,7 @@ class PeriodicEvaluation(BaseCallback):
         history = read_csv(run.evaluations) if run.evaluations.is_file() else pd.DataFrame()
         self.log = CsvLog(run.evaluations, EVAL_COLUMNS)
         self.last = int(history["timesteps"].iloc[-1]) if len(history) else -1
-        self.streak = _trailing_true(metrics.evaluations_in_style(history, cfg.style)) if len(history) else 0
+        self.streak = _trailing_true(criteria.evaluations_in_style(history, cfg.style)) if len(history) else 0
         self.ever_walked = bool(len(history)) and bool(history["walks"].astype(bool).any())
         self.best = _best_score(run.best / BEST_EVALUATION)
         self._env = None
@@ -329,8 +237,8 @@ class PeriodicEvaluation(BaseCallback):
             self._env = gaitlab.make_env(self.cfg)
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
         result = metrics.summarize(steps)
-        walked = metrics.walks(result, self.cfg.task.episode_steps)
-        misses = metrics.off_style(result)
+        walked = criteria.walks(result, self.cfg.task.episode_steps)
+        misses = criteria.off_style(result)
         styled = walked and not misses
         mean = result["mean"]
         row = {"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3),
@@ -369,7 +277,7 @@ def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps:
     the stride period beside the asked one, so that a gait that steps at another rhythm (twice per
     period, say) shows while training, not only in a later evaluation. Either is left out until it
     is measured (no step past the warm-up, no complete stride). A walking gait ends the line with
-    "in style", or with what is off it (`off_style`: metrics.off_style); until one evaluation of the
+    "in style", or with what is off it (`off_style`: criteria.off_style); until one evaluation of the
     run has walked (`ever_walked`), the line says so."""
     text = f"eval {mean['survival_steps']:.0f}/{episode_steps} steps"
     if math.isfinite(mean["velocity_error"]):

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+
 
 import numpy as np
 import pandas as pd
 
-from gaitlab import conditioning, metrics
+from gaitlab import conditioning, criteria, metrics
 from gaitlab import config as config_module
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
 from gaitlab.errors import GaitlabError
@@ -34,15 +33,7 @@ GRID_STYLE_VALUES = {
 }
 GRID_COMMANDS = ((0.6, 0.0), (0.0, 0.3), (-0.4, -0.2))  # m/s
 
-LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
 RANDOM_POINT_DECIMALS = 3  # drawn values are rounded to mm, ms and 0.001 of Δh/h, then kept inside the range
-
-# A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
-COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")
-SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
-# +1: higher is better, -1: lower is better; being better by any amount is within. The style metrics,
-# not listed, must match either way.
-BETTER_WHEN = {"survival_steps": +1, "velocity_error": -1}
 
 GRID_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS, "episodes", "survival_min", "walks",
                 "in_style", *metrics.METRIC_KEYS)
@@ -80,76 +71,6 @@ def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, floa
         points.append({f"{group}.{key}": _rounded_inside(value, getattr(getattr(cfg, group), key))
                        for (group, key), value in drawn.items()})
     return points
-
-
-def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
-    """The any-style goals measured on a grid.csv table, one line each: the share of points that
-    survive every episode, track the command within metrics.WALK_VELOCITY_ERROR, hit the asked
-    clearance and stride period (metrics.clearance_in_style, metrics.period_in_style), and do all of
-    these: walk in style (metrics.in_style, per point); the double-support fraction by Δh/h."""
-    count = len(grid)
-
-    def share(met: pd.Series, what: str) -> str:
-        return f"{what}: {int(met.sum())} of {count} points ({met.mean():.0%})"
-
-    survived = grid.survival_min >= episode_steps
-    tracked = grid.velocity_error <= metrics.WALK_VELOCITY_ERROR
-    clearance = pd.Series(metrics.clearance_in_style(grid.clearance, grid.clearance_target), index=grid.index)
-    period = pd.Series(metrics.period_in_style(grid.stride_period, grid.stride_period_target), index=grid.index)
-    lines = [share(survived, f"survive {episode_steps} steps in every episode"),
-             share(tracked, f"velocity error <= {metrics.WALK_VELOCITY_ERROR:g} m/s")
-             + f"; median {grid.velocity_error.median():.3f} m/s",
-             share(clearance, f"clearance within {metrics.CLEARANCE_TOLERANCE:g} m of the asked"),
-             share(period, f"stride period within {metrics.PERIOD_TOLERANCE:.0%} of the asked"),
-             share(survived & tracked & clearance & period, "in style (all four)")]
-    measured = grid.dropna(subset=["double_support_fraction"])
-    ratios = measured.style_double_support_ratio
-    support = "double-support fraction against Δh/h: "
-    if ratios.nunique() > 1:
-        support += f"slope {np.polyfit(ratios, measured.double_support_fraction, 1)[0]:+.2f}"
-    else:
-        support += "no slope (measured at fewer than two Δh/h)"
-    by_ratio = measured.groupby("style_double_support_ratio").double_support_fraction.mean()
-    if 0 < len(by_ratio) <= LISTED_RATIOS:
-        support += " (" + ", ".join(f"{ratio:g}: {fraction:.3f}" for ratio, fraction in by_ratio.items()) + ")"
-    lines.append(support)
-    return lines
-
-
-def within_single_style(metric: str, conditioned: float, single: float) -> bool:
-    """Whether the conditioned policy's `metric` is within SINGLE_STYLE_TOLERANCE of the fixed-style
-    policy's, or better (BETTER_WHEN); False if either is unmeasured (NaN)."""
-    difference = conditioned - single
-    return bool(BETTER_WHEN.get(metric, 0) * difference > 0 or abs(difference) <= SINGLE_STYLE_TOLERANCE * abs(single))
-
-
-def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Config, Mapping[str, float]]]) -> pd.DataFrame:
-    """The conditioned policy's grid beside fixed-style policies: one row per policy whose style and
-    command is a point of `grid`, with each COMPARED_METRICS at that point (`*_any`), the fixed-style
-    policy's mean (`*_single`) and whether the first is within SINGLE_STYLE_TOLERANCE of the second
-    or better (`within_single_style`).
-
-    Args:
-        grid: a conditioned run's grid.csv.
-        single: name -> (the config a fixed-style policy was evaluated with, its mean metrics).
-    """
-    rows = []
-    for name, (cfg, mean) in single.items():
-        command = [getattr(cfg.command, key) for key in COMMAND_KEYS]
-        point = {**metrics.style_columns(cfg.style), **dict(zip(metrics.COMMAND_COLUMNS, command))}
-        at = np.logical_and.reduce([np.isclose(grid[column], value) for column, value in point.items()])
-        if not at.any():
-            continue
-        measured = grid[at].iloc[0]
-        row = {"policy": name, **point}
-        for metric in COMPARED_METRICS:
-            single_value = math.nan if mean[metric] is None else float(mean[metric])  # metrics.json: NaN as null
-            row[f"{metric}_any"], row[f"{metric}_single"] = float(measured[metric]), single_value
-            row[f"{metric}_within"] = within_single_style(metric, row[f"{metric}_any"], row[f"{metric}_single"])
-        rows.append(row)
-    columns = ["policy", *metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS,
-               *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]
-    return pd.DataFrame(rows, columns=columns)
 
 
 @dataclass
@@ -204,7 +125,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         progress.close()
     grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
     folder = Path(out or (paths.eval if off_grid is None else paths.eval / EVAL_OFF_GRID))
-    measured = goals(grid, trained.task.episode_steps)
+    measured = criteria.goals(grid, trained.task.episode_steps)
     write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
     record = {**provenance(source, []), "episodes": episodes,
               "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0",
@@ -220,8 +141,8 @@ def _row(cfg: Config, result: dict) -> dict:
         **{column: getattr(cfg.command, key) for column, key in zip(metrics.COMMAND_COLUMNS, COMMAND_KEYS)},
         "episodes": len(episodes),
         "survival_min": min(e["survival_steps"] for e in episodes),
-        "walks": metrics.walks(result, cfg.task.episode_steps),
-        "in_style": metrics.in_style(result, cfg.task.episode_steps),
+        "walks": criteria.walks(result, cfg.task.episode_steps),
+        "in_style": criteria.in_style(result, cfg.task.episode_steps),
         **result["mean"],
     }
 

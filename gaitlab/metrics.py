@@ -18,7 +18,6 @@ import pandas as pd
 from gaitlab import reference
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, StyleConfig, ranged
 from gaitlab.envs.constants import SIDES
-from gaitlab.progress import RECENT_EPISODES
 
 # s; the start from standing still is not yet the gait, so the metrics of every step (velocity error,
 # double support, pelvis height) skip it; those of whole swings count every complete swing.
@@ -92,7 +91,7 @@ def clearance(height: np.ndarray, contact: np.ndarray) -> float:
 
     Compared with the style's h - dh (eq. 11).
     """
-    return _mean(swing_peaks(height, contact))
+    return mean_of(swing_peaks(height, contact))
 
 
 def stride_period(contact: np.ndarray, height: np.ndarray, time: np.ndarray) -> float:
@@ -109,7 +108,7 @@ def stride_period(contact: np.ndarray, height: np.ndarray, time: np.ndarray) -> 
     contact, height, time = np.asarray(contact), np.asarray(height), np.asarray(time)
     intervals = [np.diff([time[s.stop] for s in swings(contact[:, foot], height[:, foot])])
                  for foot in range(contact.shape[1])]
-    return _mean(np.concatenate(intervals))
+    return mean_of(np.concatenate(intervals))
 
 
 def peak_lift_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
@@ -121,19 +120,19 @@ def peak_lift_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarra
         contact: (n, feet) foot contacts.
         height: (n, feet) foot heights (m).
     """
-    return _mean(np.array([v.max() for v in _per_swing(velocity, contact, height)]))
+    return mean_of(np.array([v.max() for v in _per_swing(velocity, contact, height)]))
 
 
 def peak_drop_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
     """Mean over the complete swings of the fastest downward foot speed (m/s, down positive): how
     quickly the feet come down (Fig. 10). Arguments as `peak_lift_speed`."""
-    return _mean(np.array([-v.min() for v in _per_swing(velocity, contact, height)]))
+    return mean_of(np.array([-v.min() for v in _per_swing(velocity, contact, height)]))
 
 
 def landing_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
     """Mean downward foot speed (m/s) at the last airborne step before each touch-down: how hard the
     feet land (Sec. IV-C, Fig. 9). Arguments as `peak_lift_speed`."""
-    return _mean(np.array([-v[-1] for v in _per_swing(velocity, contact, height)]))
+    return mean_of(np.array([-v[-1] for v in _per_swing(velocity, contact, height)]))
 
 
 def _per_swing(values: np.ndarray, contact: np.ndarray, height: np.ndarray) -> list[np.ndarray]:
@@ -145,7 +144,7 @@ def _per_swing(values: np.ndarray, contact: np.ndarray, height: np.ndarray) -> l
 def mean_pelvis_height(height: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
     """Mean pelvis height (m) over the steps after `warmup` (s): part of the whole-body posture that
     a style changes (Sec. IV-C, Fig. 7-8). NaN without such steps."""
-    return _mean(np.asarray(height)[np.asarray(time) > warmup])
+    return mean_of(np.asarray(height)[np.asarray(time) > warmup])
 
 
 def double_support_fraction(contact: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
@@ -159,7 +158,7 @@ def double_support_fraction(contact: np.ndarray, time: np.ndarray, warmup: float
         warmup: steps at or before this time (s) are left out.
     """
     both = np.asarray(contact, dtype=bool).all(axis=1)
-    return _mean(both[np.asarray(time) > warmup])
+    return mean_of(both[np.asarray(time) > warmup])
 
 
 # Share of the robot's weight from which a foot counts as bearing load, for the force-based double
@@ -173,7 +172,7 @@ def loaded_double_support_fraction(load: np.ndarray, time: np.ndarray, warmup: f
     the robot's weight (floor contact force); NaN without such steps. Arguments as
     `double_support_fraction`, with `load` (n, feet) the share of the weight on each foot."""
     both = (np.asarray(load, dtype=float) >= WEIGHT_BEARING_SHARE).all(axis=1)
-    return _mean(both[np.asarray(time) > warmup])
+    return mean_of(both[np.asarray(time) > warmup])
 
 
 def velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, warmup: float = WARMUP_S) -> float:
@@ -186,7 +185,7 @@ def velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, 
         warmup: steps at or before this time (s) are left out.
     """
     error = np.linalg.norm(np.asarray(velocity) - np.asarray(command), axis=-1)
-    return _mean(error[np.asarray(time) > warmup])
+    return mean_of(error[np.asarray(time) > warmup])
 
 
 def period_velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.ndarray, period: float,
@@ -213,7 +212,7 @@ def period_velocity_error(velocity: np.ndarray, command: np.ndarray, time: np.nd
     if not whole:
         return math.nan
     per_period = error[: whole * steps].reshape(whole, steps, 2).mean(axis=1)
-    return _mean(np.linalg.norm(per_period, axis=1))
+    return mean_of(np.linalg.norm(per_period, axis=1))
 
 
 def final_path_error(position: np.ndarray, command: np.ndarray, time: np.ndarray) -> float:
@@ -235,7 +234,7 @@ def final_path_error(position: np.ndarray, command: np.ndarray, time: np.ndarray
 def imitation_rmse(height: np.ndarray, target: np.ndarray) -> float:
     """sqrt(mean((h_foot - h_ref)^2)) (m) over all steps and both feet; NaN for no steps."""
     error = np.asarray(height) - np.asarray(target)
-    return math.sqrt(_mean(error**2)) if error.size else math.nan
+    return math.sqrt(mean_of(error**2)) if error.size else math.nan
 
 
 def style_targets(style: StyleConfig) -> dict[str, float]:
@@ -310,116 +309,8 @@ def summarize(steps: pd.DataFrame) -> dict[str, Any]:
         (METRIC_KEYS); a mean is over the episodes that define the metric, NaN if none does.
     """
     episodes = [episode_metrics(rows) for _, rows in steps.groupby("episode", sort=True)]
-    mean = {key: _mean(np.array([e[key] for e in episodes], dtype=float)) for key in METRIC_KEYS}
+    mean = {key: mean_of(np.array([e[key] for e in episodes], dtype=float)) for key in METRIC_KEYS}
     return {"episodes": episodes, "mean": mean}
-
-
-WALK_VELOCITY_ERROR = 0.1  # m/s
-# "In style": the asked clearance within this many metres and the asked period T within this share of
-# it. The period's band rules out a gait that touches down twice per reference swing (half of T).
-CLEARANCE_TOLERANCE = 0.02  # m
-PERIOD_TOLERANCE = 0.05  # share of T
-MEASURED_DECIMALS = 9  # a value on a band's edge is inside it, not lost to float error
-
-
-def walks(result: dict[str, Any], episode_steps: int) -> bool:
-    """Whether an evaluation (`summarize`'s result) walked: every episode lasted all `episode_steps`
-    steps and the mean velocity error is at most WALK_VELOCITY_ERROR."""
-    episodes = result["episodes"]
-    error = result["mean"]["velocity_error"]
-    return (bool(episodes) and all(e["survival_steps"] >= episode_steps for e in episodes)
-            and math.isfinite(error) and error <= WALK_VELOCITY_ERROR)
-
-
-def clearance_in_style(clearance: Any, asked: Any) -> Any:
-    """Whether a measured clearance (m) is within CLEARANCE_TOLERANCE of the asked h - dh; numbers
-    or arrays (a grid's columns); an unmeasured (NaN) one is not."""
-    return _within(np.asarray(clearance, dtype=float) - asked, CLEARANCE_TOLERANCE)
-
-
-def period_in_style(stride_period: Any, asked: Any) -> Any:
-    """Whether a measured stride period (s) is within PERIOD_TOLERANCE of the asked T; as `clearance_in_style`."""
-    return _within(np.asarray(stride_period, dtype=float) - asked, PERIOD_TOLERANCE * np.asarray(asked, dtype=float))
-
-
-def off_style(result: dict[str, Any]) -> list[str]:
-    """What an evaluation's gait has that its asked style has not, one phrase each (none: in style).
-
-    Each asked style is judged on the means of its episodes (one style for a fixed-style run; a
-    conditioned run's episodes each ask their own): the clearance and stride period against
-    `clearance_in_style` and `period_in_style`. An episode that switched style asks for no one
-    style, and an evaluation without a fixed style to compare is off ("no one style asked").
-    """
-    episodes = pd.DataFrame(result["episodes"], columns=list(METRIC_KEYS))
-    asked = episodes.dropna(subset=["clearance_target", "stride_period_target"])
-    if asked.empty:
-        return ["no one style asked"]
-    misses = []
-    for (clearance_target, period_target), group in asked.groupby(["clearance_target", "stride_period_target"]):
-        clearance, period = _mean(group["clearance"]), _mean(group["stride_period"])
-        if not clearance_in_style(clearance, clearance_target):
-            misses.append(f"clearance {_shown(clearance, '.3f', ' m')} of {clearance_target:.3f}")
-        if not period_in_style(period, period_target):
-            misses.append(f"stride {_shown(period, '.2f', ' s')} of {period_target:.2f}")
-    return misses
-
-
-def in_style(result: dict[str, Any], episode_steps: int) -> bool:
-    """Whether an evaluation walked (`walks`) in the style it asked for (`off_style` finds nothing)."""
-    return walks(result, episode_steps) and not off_style(result)
-
-
-def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig) -> pd.Series:
-    """eval.csv's `in_style` column; where an evaluation was logged before it was recorded (no column,
-    or an empty cell), `in_style` of its mean clearance and stride period against a fixed `style`
-    (False for a ranged one)."""
-    recorded = evaluations["in_style"] if "in_style" in evaluations else pd.Series(np.nan, index=evaluations.index)
-    if ranged(style):
-        derived = pd.Series(False, index=evaluations.index)
-    else:
-        derived = (evaluations["walks"].astype(bool)
-                   & clearance_in_style(evaluations["clearance"], style.clearance)
-                   & period_in_style(evaluations["stride_period"], style.period))
-    return recorded.where(recorded.notna(), derived).astype(bool)
-
-
-def first_evaluation(evaluations: pd.DataFrame, passed: pd.Series) -> tuple[float, float]:
-    """(samples, training seconds) of the first evaluation during training (an eval.csv) where
-    `passed` (e.g. its `walks`, or `evaluations_in_style`) holds; NaN, NaN if none did."""
-    first = evaluations[passed.astype(bool)] if len(evaluations) else evaluations
-    if first.empty:
-        return math.nan, math.nan
-    return float(first["timesteps"].iloc[0]), float(first["wall_s"].iloc[0])
-
-
-def _shown(value: float, spec: str, unit: str) -> str:
-    return f"{value:{spec}}{unit}" if math.isfinite(value) else "unmeasured"
-
-
-def _within(error: np.ndarray, tolerance: Any) -> Any:
-    within = np.abs(error).round(MEASURED_DECIMALS) <= np.round(tolerance, MEASURED_DECIMALS)
-    return bool(within) if np.ndim(within) == 0 else within
-
-
-SUCCESS_SURVIVAL_STEPS = 300  # 9 s: the paper's mark of successful learning (Fig. 4)
-
-
-def first_success(episodes: pd.DataFrame, threshold: float = SUCCESS_SURVIVAL_STEPS,
-                  window: int = RECENT_EPISODES) -> tuple[float, float]:
-    """(samples, training seconds) when the mean survival of the last `window` finished episodes
-    first reached `threshold`; NaN, NaN if it never did.
-
-    Args:
-        episodes: a run's episodes.csv (columns timesteps, wall_s, survival_steps), in log order.
-    """
-    if len(episodes) < window:
-        return math.nan, math.nan
-    mean = episodes["survival_steps"].rolling(window).mean().to_numpy()
-    reached = np.flatnonzero(mean >= threshold)
-    if not reached.size:
-        return math.nan, math.nan
-    row = episodes.iloc[reached[0]]
-    return float(row["timesteps"]), float(row["wall_s"])
 
 
 def to_json(result: Any) -> str:
@@ -432,7 +323,7 @@ def feet(frame: pd.DataFrame, quantity: str) -> np.ndarray:
     return frame[[f"{quantity}_{side}" for side in SIDES]].to_numpy()
 
 
-def _mean(values: np.ndarray) -> float:
+def mean_of(values: np.ndarray) -> float:
     """Mean of the finite values; NaN (without numpy's empty-slice warning) if there are none."""
     values = np.asarray(values, dtype=float)
     values = values[np.isfinite(values)]

@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import EngFormatter
 
 from gaitlab import config as config_module
-from gaitlab import metrics, reference, style_map
+from gaitlab import criteria, metrics, reference, style_map
 from gaitlab.config import GROUPS, Config, StyleConfig, ranged
 from gaitlab.errors import GaitlabError, RunFolderError
 from gaitlab.figures import save_figure
@@ -38,7 +38,7 @@ PANEL_TITLE_WIDTH = 48  # characters per line of a panel's title
 SHIPPED = "policy"  # the state of a folder with a model but no run status: a shipped policy
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
 GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
-SUCCESS_SURVIVAL_STEPS = metrics.SUCCESS_SURVIVAL_STEPS
+SUCCESS_SURVIVAL_STEPS = criteria.SUCCESS_SURVIVAL_STEPS
 LEFT, RIGHT = "tab:blue", "tab:red"
 # (episodes.csv column, axis label) of the learning curves (Fig. 4, 11).
 LEARNING_CURVES = (
@@ -57,7 +57,7 @@ PROGRESS_SAMPLES = "time/total_timesteps"
 # (eval.csv column, axis label, the line a walking policy stays on the right side of) of the evaluations figure.
 EVALUATION_PANELS = (
     ("survival_steps", "evaluation survival steps (mean)", None),
-    ("velocity_error", "evaluation velocity error (m/s)", metrics.WALK_VELOCITY_ERROR),
+    ("velocity_error", "evaluation velocity error (m/s)", criteria.WALK_VELOCITY_ERROR),
 )
 
 
@@ -218,7 +218,7 @@ def evaluations_figure(
     for ax in axes[0]:
         ax.xaxis.set_major_formatter(EngFormatter())
     fig.suptitle(f"Deterministic evaluations during training (filled: walks, i.e. {episode_steps}/{episode_steps} "
-                 f"steps in every episode and velocity error ≤ {metrics.WALK_VELOCITY_ERROR} m/s)", fontsize="medium")
+                 f"steps in every episode and velocity error ≤ {criteria.WALK_VELOCITY_ERROR} m/s)", fontsize="medium")
     _legend(fig, axes[0][0], title="one line per run")
     return fig
 
@@ -504,12 +504,12 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
         for run in group.runs:
             # The targets come from the config, so they show before any evaluation.
             mean = {**metrics.style_targets(run.config.style), **(run.metrics or {}).get("mean", {})}
-            samples_to_success, seconds_to_success = metrics.first_success(run.episodes)
+            samples_to_success, seconds_to_success = criteria.first_success(run.episodes)
             evaluations = run.evaluations
             walked = evaluations["walks"].astype(bool) if len(evaluations) else pd.Series(dtype=bool)
-            styled = metrics.evaluations_in_style(evaluations, run.config.style) if len(evaluations) else walked
-            samples_to_walk, seconds_to_walk = metrics.first_evaluation(evaluations, walked)
-            samples_to_style, seconds_to_style = metrics.first_evaluation(evaluations, styled)
+            styled = criteria.evaluations_in_style(evaluations, run.config.style) if len(evaluations) else walked
+            samples_to_walk, seconds_to_walk = criteria.first_evaluation(evaluations, walked)
+            samples_to_style, seconds_to_style = criteria.first_evaluation(evaluations, styled)
             rows.append({
                 "run": _relative(run.paths.root, root),
                 "comparison": group.label,
@@ -547,14 +547,14 @@ def summary_markdown(table: pd.DataFrame) -> str:
     if len(never):
         lines += ["", f"No evaluation during training has walked yet: {', '.join(never['run'])}."]
     lines += ["", "train_hours: training wall-clock until the last logged episode; samples_to_300 and hours_to_300: "
-              f"when the mean survival of the last {metrics.RECENT_EPISODES} episodes first reached "
-              f"{metrics.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark). samples_to_walk and "
+              f"when the mean survival of the last {criteria.RECENT_EPISODES} episodes first reached "
+              f"{criteria.SUCCESS_SURVIVAL_STEPS} steps (the paper's success mark). samples_to_walk and "
               "hours_to_walk: the first evaluation during training (eval.csv) in which every episode lasted "
-              f"the whole episode and the velocity error was at most {metrics.WALK_VELOCITY_ERROR} m/s; "
+              f"the whole episode and the velocity error was at most {criteria.WALK_VELOCITY_ERROR} m/s; "
               "walks_at_end: whether the last one did. samples_to_style, hours_to_style and in_style_at_end: "
               "the same for walking in style, i.e. also with the clearance within "
-              f"{metrics.CLEARANCE_TOLERANCE:g} m of the asked and the stride period within "
-              f"{metrics.PERIOD_TOLERANCE:.0%} of T.",
+              f"{criteria.CLEARANCE_TOLERANCE:g} m of the asked and the stride period within "
+              f"{criteria.PERIOD_TOLERANCE:.0%} of T.",
               "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
               "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "
               "swing), double_support_fraction (share of steps after 2 s with both feet in contact), "

@@ -14,11 +14,10 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from gaitlab import metrics, reference
+from gaitlab import criteria, reference
 from gaitlab.config import Config
 from gaitlab.figures import save_figure
-from gaitlab.grid import (COMPARED_METRICS, SINGLE_STYLE_TOLERANCE, goals,
-                          single_style_comparison)
+from gaitlab.criteria import COMPARED_METRICS, SINGLE_STYLE_TOLERANCE, goals, single_style_comparison
 from gaitlab.runs import write_atomic
 
 GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
@@ -48,20 +47,20 @@ def style_map_figure(grid: pd.DataFrame, episode_steps: int, title: str = "") ->
             lasted = survived[rows]
             ax.plot(xs[lasted], ys[lasted], marker, color=f"C{index}", ms=5, ls="none", label=label)
             ax.plot(xs[~lasted], ys[~lasted], marker, mfc="none", color=f"C{index}", ms=5, ls="none")
-    _identity(clearance, grid.clearance_target, lambda v: v - metrics.CLEARANCE_TOLERANCE, lambda v: v + metrics.CLEARANCE_TOLERANCE)
+    _identity(clearance, grid.clearance_target, lambda v: v - criteria.CLEARANCE_TOLERANCE, lambda v: v + criteria.CLEARANCE_TOLERANCE)
     clearance.set(xlabel="asked clearance h − Δh (m)", ylabel="measured clearance (m)",
-                  title=f"(a) clearance (band ±{metrics.CLEARANCE_TOLERANCE:g} m)")
-    _identity(period, grid.stride_period_target, lambda v: v * (1 - metrics.PERIOD_TOLERANCE),
-              lambda v: v * (1 + metrics.PERIOD_TOLERANCE))
+                  title=f"(a) clearance (band ±{criteria.CLEARANCE_TOLERANCE:g} m)")
+    _identity(period, grid.stride_period_target, lambda v: v * (1 - criteria.PERIOD_TOLERANCE),
+              lambda v: v * (1 + criteria.PERIOD_TOLERANCE))
     period.set(xlabel="asked period T (s)", ylabel="measured stride period (s)",
-               title=f"(b) stride period (band ±{metrics.PERIOD_TOLERANCE:.0%})")
+               title=f"(b) stride period (band ±{criteria.PERIOD_TOLERANCE:.0%})")
     ratios = np.linspace(grid.style_double_support_ratio.min(), grid.style_double_support_ratio.max(), 50)
     support.plot(ratios, reference.double_support_fraction(ratios), color="0.4", lw=1, label="reference's share")
     support.set(xlabel="asked double-support ratio Δh/h", ylabel="measured double-support fraction",
                 title="(c) double support (line: the reference's, 4 asin(Δh/h) / 2π)")
-    velocity.axhline(metrics.WALK_VELOCITY_ERROR, color="0.4", ls=":", lw=1)
+    velocity.axhline(criteria.WALK_VELOCITY_ERROR, color="0.4", ls=":", lw=1)
     velocity.set(xlabel="grid point", ylabel="velocity error (m/s)",
-                 title=f"(d) velocity error (dotted: {metrics.WALK_VELOCITY_ERROR} m/s)")
+                 title=f"(d) velocity error (dotted: {criteria.WALK_VELOCITY_ERROR} m/s)")
     for ax in (clearance, period, support, velocity):
         ax.grid(alpha=0.3)
     handles, labels = clearance.get_legend_handles_labels()

@@ -9,21 +9,22 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CallbackList
-from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.logger import KVWriter, Logger
 
 import gaitlab
 from gaitlab import config as config_module
-# KLAdaptiveRate is also imported for the checkpoints that pickled it as gaitlab.train.KLAdaptiveRate.
-from gaitlab.callbacks import (ActionStdBounds, Checkpointer, Clock, EpisodeLogger, KLAdaptiveLearningRate,
-                               KLAdaptiveRate, PeriodicEvaluation, ProgressWriter, StatusUpdater, StopFlag,
+from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, PeriodicEvaluation, StatusUpdater, StopFlag,
                                StopOnSignal, StyleCurriculum, TorchSettings, best_timesteps)
 from gaitlab.config import Config, override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
+# HalvingRate and KLAdaptiveRate also for the checkpoints that pickled them as gaitlab.train.* (gaitlab.schedules).
+from gaitlab.schedules import ActionStdBounds, HalvingRate, KLAdaptiveLearningRate, KLAdaptiveRate, learning_rate  # noqa: F401
 from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
                           append_history, checkpoint_timesteps, checkpoints, command_line, evaluated_checkpoints, being_trained, create_run_folder,
@@ -263,6 +264,25 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     return run
 
 
+class ProgressWriter(KVWriter):
+    """SB3's logger output as append-only rows of progress.csv."""
+
+    def __init__(self, log: CsvLog):
+        self.log = log
+
+    def write(self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]], step: int = 0) -> None:
+        self.log.append({key: _plain(value) for key, value in key_values.items()})
+
+    def close(self) -> None:
+        pass
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
 def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
     """SB3's TensorBoard writer into RUN/tensorboard where `train.tensorboard` asks for it."""
     if not cfg.train.tensorboard:
@@ -358,29 +378,3 @@ def _branch_command(run: RunPaths, overrides) -> str:
     found = checkpoints(run)
     start = found[-1][1] if found else f"{run.root}/checkpoints/step_<N>.zip (it has no checkpoint yet)"
     return " ".join(["gaitlab train", f"resume={start}", *overrides])
-
-
-def learning_rate(cfg: Config) -> "float | KLAdaptiveRate | HalvingRate":
-    """The paper's constant rate; one that follows each update's KL when `ppo.desired_kl` is set; one
-    that halves every `ppo.learning_rate_half_life` samples when that is set."""
-    ppo = cfg.ppo
-    if ppo.desired_kl:
-        return KLAdaptiveRate(ppo.learning_rate)
-    if ppo.learning_rate_half_life:
-        return HalvingRate(ppo.learning_rate, ppo.learning_rate_half_life, cfg.train.total_timesteps)
-    return ppo.learning_rate
-
-
-class HalvingRate:
-    """A learning rate that halves every `half_life` samples, as an SB3 schedule.
-
-    SB3 passes the share of training still to go, 1 - samples / total_timesteps, so the samples so
-    far follow from the run's total; a resume builds it anew from the config's total.
-    """
-
-    def __init__(self, initial: float, half_life: int, total_timesteps: int):
-        self.initial, self.half_life, self.total_timesteps = initial, half_life, total_timesteps
-
-    def __call__(self, progress_remaining: float) -> float:
-        samples = (1.0 - progress_remaining) * self.total_timesteps
-        return self.initial * 0.5 ** (samples / self.half_life)

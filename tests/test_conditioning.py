@@ -16,7 +16,8 @@ from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
-from gaitlab.grid import goals, grid_points, random_points, single_style_comparison, within_single_style
+from gaitlab.criteria import goals, single_style_comparison, within_single_style
+from gaitlab.grid import grid_points, random_points
 from gaitlab.style_map import style_comparison_markdown
 from tests.helpers import TINY
 

@@ -180,7 +180,7 @@ def test_kl_adaptive_learning_rate_option_follows_the_updates_kl(tiny_overrides)
 def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_rate(tiny_overrides):
     from stable_baselines3 import PPO
 
-    from gaitlab.callbacks import KLAdaptiveRate
+    from gaitlab.schedules import KLAdaptiveRate
     from gaitlab.train import branch
 
     run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "run.name=switch"]))
@@ -226,7 +226,7 @@ def test_a_branch_needs_a_checkpoint_file(trained_run):
 
 def test_a_learning_rate_half_life_halves_the_rate_every_that_many_samples(tiny_overrides):
     from gaitlab.errors import ConfigError
-    from gaitlab.train import learning_rate
+    from gaitlab.schedules import learning_rate
 
     rate = learning_rate(compose(["ppo.learning_rate_half_life=1000", "train.total_timesteps=4000"]))
     assert [rate(1 - samples / 4000) for samples in (0, 1000, 3000)] == pytest.approx([3e-4, 1.5e-4, 3.75e-5])
@@ -273,3 +273,16 @@ def test_tensorboard_logs_beside_the_csv_logs_with_the_evaluations(tiny_override
     tags = EventAccumulator(str(events)).Reload().Tags()["scalars"]
     assert {"eval/survival_steps", "eval/in_style", "train/approx_kl", "time/fps"} <= set(tags)
     assert runs.read_csv(run.progress)["time/total_timesteps"].tolist() == [256, 512]  # the CSV logs as before
+
+
+@pytest.mark.parametrize("checkpoint, schedule", [
+    ("assets/recipe/default-seed1/checkpoints/step_000004980752.zip", "HalvingRate"),  # pickled as gaitlab.train.*
+    ("assets/finetune/paper-forward-fast-kl0.01-from-4.5M/checkpoints/step_000009772832.zip", "KLAdaptiveRate"),
+])
+def test_committed_checkpoints_that_pickled_the_old_module_paths_still_load(checkpoint, schedule):
+    from stable_baselines3 import PPO
+
+    from gaitlab import schedules
+
+    model = PPO.load(Path(__file__).resolve().parents[1] / checkpoint)
+    assert type(model.learning_rate) is getattr(schedules, schedule)

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from gaitlab import callbacks, metrics, policies, runs
+from gaitlab import callbacks, criteria, metrics, policies, runs
 from gaitlab.config import compose, load, save
 from gaitlab.errors import ConfigError
 from gaitlab.train import resume, train
@@ -62,16 +62,16 @@ def test_walks_needs_every_episode_to_last_and_a_small_velocity_error():
     def result(survivals, error):
         return {"episodes": [{"survival_steps": s} for s in survivals], "mean": {"velocity_error": error}}
 
-    assert metrics.walks(result([600, 600], 0.1), 600)
-    assert not metrics.walks(result([600, 599], 0.05), 600)
-    assert not metrics.walks(result([600, 600], 0.11), 600)
-    assert not metrics.walks(result([600, 600], float("nan")), 600)
+    assert criteria.walks(result([600, 600], 0.1), 600)
+    assert not criteria.walks(result([600, 599], 0.05), 600)
+    assert not criteria.walks(result([600, 600], 0.11), 600)
+    assert not criteria.walks(result([600, 600], float("nan")), 600)
 
 
 def test_stop_after_in_style_ends_the_run_after_that_many_evaluations_in_style(tmp_path, monkeypatch):
-    monkeypatch.setattr(metrics, "walks", lambda result, steps: True)
+    monkeypatch.setattr(criteria, "walks", lambda result, steps: True)
     styles = iter([["stride 0.40 s of 0.84"], [], [], []])  # the first walks off style, the rest in it
-    monkeypatch.setattr(metrics, "off_style", lambda result: next(styles))
+    monkeypatch.setattr(criteria, "off_style", lambda result: next(styles))
     run = train(compose([*TINY, "train.eval_every=256", "train.eval_episodes_during=1", "train.stop_after_in_style=2",
                          "train.total_timesteps=100000", f"run.root={tmp_path}", "run.name=stop"]))
     status = runs.read_status(run)
@@ -107,9 +107,9 @@ def test_off_style_names_what_misses_the_asked_clearance_and_period(clearance, s
     episode = {key: float("nan") for key in metrics.METRIC_KEYS}
     episode.update(clearance=clearance, clearance_target=0.2, stride_period=stride, stride_period_target=0.84)
     result = {"episodes": [episode, episode], "mean": {"velocity_error": 0.05}}
-    assert metrics.off_style(result) == expected
+    assert criteria.off_style(result) == expected
     episode["survival_steps"] = 600
-    assert metrics.in_style(result, 600) == (not expected)
+    assert criteria.in_style(result, 600) == (not expected)
 
 
 def test_old_evaluations_are_judged_in_style_from_their_clearance_and_stride():
@@ -117,9 +117,9 @@ def test_old_evaluations_are_judged_in_style_from_their_clearance_and_stride():
 
     style = compose(["style=clearance_0.20"]).style
     old = pd.DataFrame({"walks": [1, 1, 0], "clearance": [0.15, 0.205, 0.20], "stride_period": [0.84, 0.83, 0.84]})
-    assert metrics.evaluations_in_style(old, style).tolist() == [False, True, False]
+    assert criteria.evaluations_in_style(old, style).tolist() == [False, True, False]
     mixed = old.assign(in_style=[1, float("nan"), float("nan")])  # a log that gained the column on resume
-    assert metrics.evaluations_in_style(mixed, style).tolist() == [True, True, False]
+    assert criteria.evaluations_in_style(mixed, style).tolist() == [True, True, False]
 
 
 def test_resume_drops_evaluations_after_its_checkpoint(tmp_path):

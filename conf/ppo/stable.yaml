@@ -4,6 +4,9 @@
 # the action std and a learning rate that both halve every 1 M samples (the std down to 0.1): the
 # wide std explores into the reference's gait, the narrow one lets it track the velocity, and the
 # rate shrinks with it so that each update moves the policy by about as much relative to its std.
+# A style curriculum trains the paper's style first and moves to the asked one between 1 M and 2 M
+# samples, so that a style far from the paper's (clearance 0.20 m, dh/h 0.3) is not learned as a
+# gait that touches down twice per swing; for the paper's style it changes nothing.
 # ppo=paper is the paper's algorithm unchanged.
 name: stable
 n_steps: 256
@@ -21,7 +24,8 @@ learning_rate_half_life: 1000000  # samples: the rate halves every this many (nu
 target_kl: 0.03
 std_half_life: 1000000  # samples: the action std's ceiling halves every this many (null: no ceiling)
 std_floor: 0.1       # the action std never falls below this
-style_curriculum: null  # [start, end] samples: the paper's style, then moving to the asked one (gaitlab.curriculum); null: off
+style_curriculum: [1000000, 2000000]  # samples: the paper's style until 1 M, then moving linearly to the
+                                      # asked one by 2 M (gaitlab.curriculum; docs/results.md, "The style recipe")
 normalize_observations: true
 policy_kwargs:
   net_arch:
