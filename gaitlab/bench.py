@@ -32,7 +32,6 @@ STAGES = {
     "ppo_update_s": ("(4) PPO update, one full rollout", "s"),
     "training": ("(5) PPO training end to end", "samples/s"),
 }
-PHYSICS_STAGES = ("ceiling", "vec_env")
 
 
 @dataclass

@@ -37,7 +37,7 @@ FOOT_PANELS_PER_ROW = 4
 PANEL_TITLE_WIDTH = 48  # characters per line of a panel's title
 SHIPPED = "policy"  # the state of a folder with a model but no run status: a shipped policy
 EMA_SPAN = 0.04  # one EMA span covers this share of a run's episodes, however long it ran
-GRID_POINTS = 200  # samples at which the seeds of a comparison are averaged
+CURVE_POINTS = 200  # samples at which the seeds of a comparison are averaged
 SUCCESS_SURVIVAL_STEPS = criteria.SUCCESS_SURVIVAL_STEPS
 LEFT, RIGHT = "tab:blue", "tab:red"
 # (episodes.csv column, axis label) of the learning curves (Fig. 4, 11).
@@ -343,7 +343,7 @@ def smoothed_curve(frames: Sequence[pd.DataFrame], column: str) -> tuple[np.ndar
         x, line, values, span = curves[0]
         rolling = pd.Series(values).rolling(int(span), center=True, min_periods=1)
         return x, line, rolling.quantile(0.25).to_numpy(), rolling.quantile(0.75).to_numpy()
-    grid = np.linspace(min(c[0][0] for c in curves), max(c[0][-1] for c in curves), GRID_POINTS)
+    grid = np.linspace(min(c[0][0] for c in curves), max(c[0][-1] for c in curves), CURVE_POINTS)
     stacked = np.array([np.interp(grid, x, line, left=np.nan, right=np.nan) for x, line, _, _ in curves])
     covered = np.isfinite(stacked).any(axis=0)
     grid, stacked = grid[covered], stacked[:, covered]

@@ -80,8 +80,9 @@ def test_foot_heights_show_two_strides_of_the_longest_period_on_one_height_scale
 
     def episode(period, peak):
         height = np.maximum(0.0, peak * np.sin(2 * np.pi * time / period))
-        return pd.DataFrame({"t": time, "h_ref_left": height, "h_ref_right": height, "h_foot_left": height,
-                             "h_foot_right": height, "v_foot_left": 0.0, "style_period": period})
+        # the feet follow their references at 0.9 of their height, so a reference drawn for a foot shows
+        return pd.DataFrame({"t": time, "h_ref_left": height, "h_ref_right": height[::-1], "h_foot_left": 0.9 * height,
+                             "h_foot_right": 0.9 * height[::-1], "v_foot_left": 0.0, "style_period": period})
 
     episodes = {f"style {k}": episode(period, 0.1 + 0.02 * k) for k, period in enumerate((0.72, 0.84, 0.96, 0.84, 0.84))}
     fig = plots.foot_heights_figure(episodes, "t")
@@ -89,9 +90,12 @@ def test_foot_heights_show_two_strides_of_the_longest_period_on_one_height_scale
     assert len(fig.axes) == 8 and len(visible) == 6  # 5 styles and the phase panel in 2 rows of 4
     heights = visible[:5]
     assert len({ax.get_ylim() for ax in heights}) == 1  # one height scale
-    for ax in heights:
+    for ax, drawn in zip(heights, episodes.values()):
         shown = ax.lines[0].get_xdata()
         assert shown[0] > 2.0 and shown[-1] - shown[0] == pytest.approx(2 * 0.96, abs=0.031)
+        window = drawn[drawn.t.isin(shown)]
+        for line, column in zip(ax.lines, ("h_ref_left", "h_foot_left", "h_ref_right", "h_foot_right")):
+            np.testing.assert_array_equal(line.get_ydata(), window[column])
 
 
 def test_a_folder_of_a_study_and_loose_runs_plots_each_set(tiny_study, tiny_run, tmp_path, capsys):

@@ -94,7 +94,10 @@ def _expected_terms(env: CassieSineEnv, steps: int, phase_offset: float) -> dict
     mujoco.mj_kinematics(model, data)
     cfg = env.config
     t = steps * 0.03
-    h, dh, period = cfg.style.amplitude, cfg.style.offset, cfg.style.period
+    # eq. 11 from the style's clearance h - dh and ratio dh/h: h = clearance / (1 - ratio), dh = ratio h
+    clearance, ratio, period = cfg.style.clearance, cfg.style.double_support_ratio, cfg.style.period
+    h = clearance / (1 - ratio)
+    dh = ratio * h
     phase = 2 * math.pi * t / period + phase_offset
     h_ref = [max(0.0, h * math.sin(phase) - dh), max(0.0, h * math.sin(phase + math.pi) - dh)]
     h_foot = [data.body("left-foot").xpos[2] - 0.055, data.body("right-foot").xpos[2] - 0.055]
