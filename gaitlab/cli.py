@@ -132,11 +132,9 @@ def evaluate_run(
         if grid or off_grid:
             if grid and off_grid:
                 raise GaitlabError("--grid and --off-grid each choose the points; give one")
-            if overrides:
-                raise GaitlabError("--grid and --off-grid evaluate the policy at their own points; leave out overrides")
             from gaitlab.grid import evaluate_grid
 
-            measured = evaluate_grid(run, episodes or 3, out, checkpoint, off_grid)
+            measured = evaluate_grid(run, episodes or 3, out, checkpoint, off_grid, overrides or [])
             walking = f"{int(measured.table.walks.sum())} of {len(measured.table)} points walk"
             for line in [walking, *measured.goals]:
                 print(line, file=sys.stderr)
@@ -328,22 +326,11 @@ def fidelity(
     Prints pelvis and foot-height differences over time, the worst over the seeds.
     """
     with _reported_errors():
-        import numpy as np
-
-        from gaitlab import fidelity as fid
         from gaitlab.config import compose
+        from gaitlab.fidelity import worst_divergence
 
         candidate = compose(overrides or [])
-        reference = fid.paper_physics(candidate)
-        steps = round(seconds / candidate.sim.control_period)
-        tables = []
-        for seed in range(seeds):
-            actions = (fid.policy_actions(run, reference, steps, seed) if run is not None
-                       else fid.smooth_random_actions(steps, seed))
-            tables.append(fid.divergence(reference, candidate, actions, seed).set_index("t"))
-        worst = tables[0]
-        for table in tables[1:]:
-            worst = worst.combine(table, np.fmax)
+        worst = worst_divergence(candidate, run, seconds, seeds)
     source = f"policy of {run}" if run is not None else "smooth random actions"
     print(f"sim={candidate.sim.name} vs sim=paper, {source}, worst of {seeds} seeds (mm):")
     marks = [t for t in worst.index if round(t / 0.3, 6).is_integer()]

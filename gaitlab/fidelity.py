@@ -65,6 +65,21 @@ def divergence(reference: Config, candidate: Config, actions: np.ndarray, seed: 
     })
 
 
+def worst_divergence(candidate: Config, run: Path | str | None = None, seconds: float = 1.8,
+                     seeds: int = 3) -> pd.DataFrame:
+    """`divergence` of `candidate`'s physics from the paper's 2 kHz, the worst over `seeds` action
+    sequences of `seconds`, indexed by time (s): smooth random actions, or those of `run`'s policy
+    taken at 2 kHz."""
+    reference = paper_physics(candidate)
+    steps = round(seconds / candidate.sim.control_period)
+    worst = None
+    for seed in range(seeds):
+        actions = policy_actions(run, reference, steps, seed) if run is not None else smooth_random_actions(steps, seed)
+        table = divergence(reference, candidate, actions, seed).set_index("t")
+        worst = table if worst is None else worst.combine(table, np.fmax)
+    return worst
+
+
 def paper_physics(cfg: Config) -> Config:
     """`cfg` with sim=paper (2 kHz) physics, the reference every preset is compared with."""
     from gaitlab.config import compose

@@ -12,7 +12,7 @@ import itertools
 import json
 from dataclasses import dataclass
 from pathlib import Path
-
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -83,7 +83,8 @@ class GridEvaluation:
 
 
 def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = None,
-                  checkpoint: Path | str | None = None, off_grid: int | None = None) -> GridEvaluation:
+                  checkpoint: Path | str | None = None, off_grid: int | None = None,
+                  overrides: Sequence[str] = ()) -> GridEvaluation:
     """Evaluates a run's policy at every grid point and writes grid.csv (GRID_COLUMNS, one row per point)
     and grid.json (which model it evaluated: path, samples, sha256; the code's version, which points
     (the grid, or how many drawn), the `goals` measured).
@@ -95,6 +96,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         checkpoint: a model file to evaluate instead of the run's own (e.g. RUN/best/model.zip).
         off_grid: evaluate this many `random_points` (seed 0) instead of the grid, by default into
             RUN/eval/off_grid.
+        overrides: refused: the grid sets the style and command at each point itself.
     """
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
     from gaitlab.envs.cassie import CassieSineEnv
@@ -102,6 +104,8 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     from gaitlab.evaluate import check_episodes, load_policy_of, provenance, rollouts
 
     check_episodes(episodes)
+    if overrides:
+        raise GaitlabError(f"{overrides[0]}: the grid evaluates the policy at its own points; leave out overrides")
     if off_grid is not None and off_grid < 1:
         raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)

@@ -1,0 +1,25 @@
+"""`gaitlab fidelity`: a physics preset against the paper's 2 kHz under the same actions."""
+
+import numpy as np
+import pytest
+
+from gaitlab import fidelity
+from gaitlab.config import compose
+from gaitlab.errors import GaitlabError
+from gaitlab.grid import evaluate_grid
+
+
+def test_the_worst_divergence_is_the_largest_of_each_seeds_at_each_time():
+    candidate = compose(["sim=fast"])
+    worst = fidelity.worst_divergence(candidate, seconds=0.3, seeds=2)
+    reference = fidelity.paper_physics(candidate)
+    tables = [fidelity.divergence(reference, candidate, fidelity.smooth_random_actions(10, seed), seed).set_index("t")
+              for seed in range(2)]
+    np.testing.assert_array_equal(worst.to_numpy(), np.fmax(tables[0].to_numpy(), tables[1].to_numpy()))
+    assert worst.index[-1] == pytest.approx(0.3) and (worst.to_numpy() > 0).any()  # 500 Hz is not 2 kHz
+    assert not fidelity.worst_divergence(reference, seconds=0.3, seeds=1).to_numpy().any()  # 2 kHz is itself
+
+
+def test_a_grid_refuses_overrides_before_it_evaluates(tiny_run):
+    with pytest.raises(GaitlabError, match="^style.clearance=0.2: the grid evaluates the policy at its own points"):
+        evaluate_grid(tiny_run, overrides=["style.clearance=0.2"])
