@@ -17,12 +17,14 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from matplotlib.figure import Figure
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import errors, metrics, plots
+from gaitlab import errors, metrics
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range, override_key
 from gaitlab.errors import GaitlabError
+from gaitlab.figures import save_figure
 from gaitlab.progress import Progress
 from gaitlab.runs import open_run, write_atomic
 
@@ -153,7 +155,7 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     if not switches:
         return [video, *snapshots]
     titles = [snapshot_title(rows[step]) for step in steps]
-    return [video, *snapshots, *plots.save_snapshot_strip(snapshots, titles, folder / STRIP_STEM)]
+    return [video, *snapshots, *save_snapshot_strip(snapshots, titles, folder / STRIP_STEM)]
 
 
 def snapshot_title(row: dict[str, Any]) -> str:
@@ -299,6 +301,20 @@ def _child_main(request: str) -> int:
         return 2
     print(json.dumps({"files": [str(path) for path in files]}))
     return 0
+
+
+def save_snapshot_strip(snapshots: Sequence[Path], titles: Sequence[str], stem: Path) -> list[Path]:
+    """Rendered snapshots side by side, one titled panel each (gaitlab render with a schedule)."""
+    import imageio.v3 as iio
+
+    images = [iio.imread(snapshot) for snapshot in snapshots]
+    height, width = images[0].shape[:2]
+    fig = Figure(figsize=(3.2 * len(images), 3.2 * height / width + 0.5), layout="constrained")  # + titles
+    for axis, image, title in zip(fig.subplots(1, len(images), squeeze=False)[0], images, titles):
+        axis.imshow(image)
+        axis.set_axis_off()
+        axis.set_title(title, fontsize=9)
+    return save_figure(fig, stem)
 
 
 if __name__ == "__main__":

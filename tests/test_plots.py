@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import plots
+from gaitlab import plots, render
 from gaitlab.cli import app
 from gaitlab.config import compose, load, save
 from gaitlab.errors import RunFolderError
@@ -66,7 +66,7 @@ def test_plot_of_a_study_groups_seeds_and_names_what_differs(tiny_study, tmp_pat
     runs = [plots.load_run(paths) for paths in plots.find_runs(tiny_study)]
     groups = plots.comparisons(runs)
     assert [(g.label, [r.seed for r in g.runs]) for g in groups] == [("clearance_0.20", [0]), ("paper", [0, 1])]
-    curves, colors = plots._lines(groups, plots.default_colors([g.label for g in groups]), lambda r: r.episodes,
+    curves, colors = plots.curves_by_legend(groups, plots.default_colors([g.label for g in groups]), lambda r: r.episodes,
                                   lambda frame: not frame.empty)
     fig = plots.learning_curves_figure(curves, "t", colors)
     assert [line.get_label() for line in fig.axes[0].lines] == ["clearance_0.20", "paper (2 seeds)"]
@@ -224,7 +224,7 @@ def test_a_figure_named_after_a_run_with_dots_keeps_its_whole_name(tmp_path):
     snapshot = tmp_path / "snapshot.png"
     iio.imwrite(snapshot, np.zeros((8, 12, 3), dtype=np.uint8))
     stem = tmp_path / "style_map_range-range-none-seed0-period0.84"  # such names come from style.period=0.84
-    written = plots.save_snapshot_strip([snapshot, snapshot], ["a", "b"], stem)
+    written = render.save_snapshot_strip([snapshot, snapshot], ["a", "b"], stem)
     assert sorted(path.name for path in written) == [f"{stem.name}.pdf", f"{stem.name}.png"]
     assert all(path.is_file() for path in written)
 
