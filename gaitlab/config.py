@@ -9,12 +9,13 @@ from __future__ import annotations
 import copy
 import dataclasses
 import importlib.util
+import typing
 import math
 import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterator, Optional
+from typing import Any, Callable, Iterator, Optional
 
 from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -418,92 +419,80 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
     return from_container(data, overrides, allow_groups, within_ranges)
 
 
-def validate(cfg: Config) -> None:
-    """Checks what the schema's types cannot: ranges, finiteness and the robot model's existence."""
-    style, sim = cfg.style, cfg.sim
-    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
-        for key in keys:
-            _check_value(f"{section}.{key}", getattr(getattr(cfg, section), key))
-    clearance, ratio, period = (bounds(getattr(style, key)) for key in STYLE_KEYS)
-    _require(clearance[0] > 0, "style.clearance", style.clearance, "must be > 0 (m)")
-    _require(
-        0 <= ratio[0] and ratio[1] < 1,
-        "style.double_support_ratio",
-        style.double_support_ratio,
-        "must be in [0, 1): dh must stay below h",
-    )
-    _require(sim.timestep > 0, "sim.timestep", sim.timestep, "must be > 0 (s)")
-    _require(sim.control_period >= sim.timestep, "sim.control_period", sim.control_period, "must be >= sim.timestep")
-    _require(
-        math.isclose(sim.substeps * sim.timestep, sim.control_period, rel_tol=1e-6),
-        "sim.control_period",
-        sim.control_period,
-        f"must be a whole number of sim.timestep={sim.timestep}",
-    )
-    _require(
-        period[0] >= 2 * sim.control_period,
-        "style.period",
-        style.period,
-        f"must be > 0 and at least two control steps ({2 * sim.control_period:g} s)",
-    )
-    _require(cfg.task.resample_every is None or cfg.task.resample_every > 0, "task.resample_every",
-             cfg.task.resample_every, "must be a positive number of control steps, or null for once per episode")
-    _require(0 <= cfg.task.stepping_pose <= 0.4, "task.stepping_pose", cfg.task.stepping_pose,
-             "must be in [0, 0.4] rad of hip pitch (0: the standing pose)")
-    _require(cfg.task.max_velocity_scale is None or cfg.task.max_velocity_scale > 0, "task.max_velocity_scale",
-             cfg.task.max_velocity_scale, "must be a positive speed in m/s, or null for the paper's scale")
-    for key in ("total_timesteps", "n_envs", "checkpoint_every"):
-        value = getattr(cfg.train, key)
-        _require(value > 0, f"train.{key}", value, "must be a positive integer")
-    _require(cfg.train.eval_episodes >= 0, "train.eval_episodes", cfg.train.eval_episodes, "must be >= 0")
-    _require(cfg.train.eval_every >= 0, "train.eval_every", cfg.train.eval_every, "must be >= 0 (0 = no evaluations)")
-    _require(cfg.train.eval_episodes_during > 0, "train.eval_episodes_during", cfg.train.eval_episodes_during,
-             "must be a positive integer")
-    _require(cfg.train.stop_after_in_style is None or cfg.train.stop_after_in_style > 0, "train.stop_after_in_style",
-             cfg.train.stop_after_in_style, "must be a positive integer, or null to train to train.total_timesteps")
-    _require(not cfg.train.stop_after_in_style or cfg.train.eval_every > 0, "train.stop_after_in_style",
-             cfg.train.stop_after_in_style, "needs evaluations during training (train.eval_every > 0)")
-    _require(not cfg.train.tensorboard or importlib.util.find_spec("tensorboard") is not None, "train.tensorboard",
-             cfg.train.tensorboard, "needs the tensorboard package: pip install 'gaitlab[tensorboard]'")
-    for key in ("threads", "torch_threads"):
-        value = getattr(cfg.train, key)
-        _require(value is None or value > 0, f"train.{key}", value, "must be a positive integer or null (all cores)")
-    _require(cfg.task.episode_steps > 0, "task.episode_steps", cfg.task.episode_steps, "must be a positive integer")
-    for key in ("n_steps", "batch_size", "n_epochs"):
-        value = getattr(cfg.ppo, key)
-        _require(value > 0, f"ppo.{key}", value, "must be a positive integer")
-    _require(cfg.ppo.desired_kl is None or cfg.ppo.desired_kl > 0, "ppo.desired_kl", cfg.ppo.desired_kl,
-             "must be > 0, or null for the paper's constant learning rate")
-    _require(cfg.ppo.learning_rate_half_life is None or cfg.ppo.learning_rate_half_life > 0,
-             "ppo.learning_rate_half_life", cfg.ppo.learning_rate_half_life,
-             "must be a positive number of samples, or null for a constant rate")
-    if cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl:
-        raise ConfigError(f"ppo.learning_rate_half_life={cfg.ppo.learning_rate_half_life} and ppo.desired_kl="
-                          f"{cfg.ppo.desired_kl} both set the learning rate; set one of them to null")
-    _require(cfg.ppo.std_half_life is None or cfg.ppo.std_half_life > 0, "ppo.std_half_life",
-             cfg.ppo.std_half_life, "must be a positive number of samples, or null for no ceiling")
-    _require(cfg.ppo.std_floor is None or 0 < cfg.ppo.std_floor, "ppo.std_floor", cfg.ppo.std_floor,
-             "must be > 0, or null for no floor")
-    curriculum = cfg.ppo.style_curriculum
-    _require(curriculum is None or (len(curriculum) == 2 and 0 <= curriculum[0] < curriculum[1]),
-             "ppo.style_curriculum", None if curriculum is None else list(curriculum),
-             "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout")
-    _require(cfg.ppo.target_kl is None or cfg.ppo.target_kl > 0, "ppo.target_kl", cfg.ppo.target_kl,
-             "must be > 0, or null for no early stop")
-    _require(
-        cfg.ppo.policy_kwargs.activation_fn in ACTIVATIONS,
-        "ppo.policy_kwargs.activation_fn",
-        cfg.ppo.policy_kwargs.activation_fn,
-        f"must be one of: {', '.join(ACTIVATIONS)}",
-    )
-    for key in ("kp", "kd", "nominal_targets"):
-        value = getattr(cfg.robot, key)
-        _require(len(value) == 5, f"robot.{key}", list(value), "needs 5 numbers (hip roll, hip yaw, hip pitch, knee, foot)")
-    if cfg.robot.mjcf is not None:
-        _require(Path(cfg.robot.mjcf).is_file(), "robot.mjcf", cfg.robot.mjcf, "must be an existing MJCF file")
+def _positive(value: Any, cfg: "Config") -> bool:
+    return value > 0
+
+
+def _positive_or_null(value: Any, cfg: "Config") -> bool:
+    return value is None or value > 0
 
 
 ACTIVATIONS = ("relu", "tanh", "elu")
+LEG_MOTORS_TEXT = "needs 5 numbers (hip roll, hip yaw, hip pitch, knee, foot)"
+
+# What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
+# a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
+RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config], str]"], ...] = (
+    ("style.clearance", lambda value, cfg: bounds(value)[0] > 0, "must be > 0 (m)"),
+    ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
+     "must be in [0, 1): dh must stay below h"),
+    ("sim.timestep", _positive, "must be > 0 (s)"),
+    ("sim.control_period", lambda value, cfg: value >= cfg.sim.timestep, "must be >= sim.timestep"),
+    ("sim.control_period", lambda value, cfg: math.isclose(cfg.sim.substeps * cfg.sim.timestep, value, rel_tol=1e-6),
+     lambda cfg: f"must be a whole number of sim.timestep={cfg.sim.timestep}"),
+    ("style.period", lambda value, cfg: bounds(value)[0] >= 2 * cfg.sim.control_period,
+     lambda cfg: f"must be > 0 and at least two control steps ({2 * cfg.sim.control_period:g} s)"),
+    ("task.resample_every", _positive_or_null,
+     "must be a positive number of control steps, or null for once per episode"),
+    ("task.stepping_pose", lambda value, cfg: 0 <= value <= 0.4, "must be in [0, 0.4] rad of hip pitch (0: the standing pose)"),
+    ("task.max_velocity_scale", _positive_or_null, "must be a positive speed in m/s, or null for the paper's scale"),
+    ("task.episode_steps", _positive, "must be a positive integer"),
+    *((f"train.{key}", _positive, "must be a positive integer") for key in ("total_timesteps", "n_envs", "checkpoint_every")),
+    ("train.eval_episodes", lambda value, cfg: value >= 0, "must be >= 0"),
+    ("train.eval_every", lambda value, cfg: value >= 0, "must be >= 0 (0 = no evaluations)"),
+    ("train.eval_episodes_during", _positive, "must be a positive integer"),
+    ("train.stop_after_in_style", _positive_or_null, "must be a positive integer, or null to train to train.total_timesteps"),
+    ("train.stop_after_in_style", lambda value, cfg: not value or cfg.train.eval_every > 0,
+     "needs evaluations during training (train.eval_every > 0)"),
+    ("train.tensorboard", lambda value, cfg: not value or importlib.util.find_spec("tensorboard") is not None,
+     "needs the tensorboard package: pip install 'gaitlab[tensorboard]'"),
+    *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
+    *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
+    ("ppo.desired_kl", _positive_or_null, "must be > 0, or null for the paper's constant learning rate"),
+    ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
+    ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),
+    ("ppo.std_floor", _positive_or_null, "must be > 0, or null for no floor"),
+    ("ppo.style_curriculum", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] < value[1]),
+     "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout"),
+    ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
+    ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
+    *((f"robot.{key}", lambda value, cfg: len(value) == 5, LEG_MOTORS_TEXT) for key in ("kp", "kd", "nominal_targets")),
+    ("robot.mjcf", lambda value, cfg: value is None or Path(value).is_file(), "must be an existing MJCF file"),
+)
+
+
+def validate(cfg: Config) -> None:
+    """Checks what the schema's types cannot (RULES): ranges, finiteness, the robot model's existence."""
+    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
+        for key in keys:
+            _check_value(f"{section}.{key}", getattr(getattr(cfg, section), key))
+    for key, check, allowed in RULES:
+        value = _value_at(cfg, key)
+        _require(check(value, cfg), key, list(value) if isinstance(value, (list, tuple)) else value,
+                 allowed(cfg) if callable(allowed) else allowed)
+    if cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl:
+        raise ConfigError(f"ppo.learning_rate_half_life={cfg.ppo.learning_rate_half_life} and ppo.desired_kl="
+                          f"{cfg.ppo.desired_kl} both set the learning rate; set one of them to null")
+
+
+def _value_at(cfg: Config, key: str) -> Any:
+    """The value at a dotted key, e.g. ``_value_at(cfg, "ppo.policy_kwargs.activation_fn")``."""
+    value: Any = cfg
+    for part in key.split("."):
+        value = getattr(value, part)
+    return value
+
+
 
 
 def _group_option(group: str, option: str) -> Any:
@@ -555,15 +544,7 @@ def _check_override(override: str, allow_groups: bool = True) -> None:
             where = ".".join(path[:depth]) or "the config"
             known = ", ".join(fields) if fields else "no sub-keys"
             raise ConfigError(f"{key}={value}: unknown key; {where} has: {known}")
-        schema = fields[part].type
-        schema = _resolve_type(schema)
-
-
-def _resolve_type(annotation: Any) -> Any:
-    # Annotations are strings under `from __future__ import annotations`.
-    if isinstance(annotation, str):
-        return globals().get(annotation, None)
-    return annotation
+        schema = typing.get_type_hints(schema)[part]  # resolves the string annotations of `from __future__`
 
 
 def _omegaconf_message(error: OmegaConfBaseException) -> str:
