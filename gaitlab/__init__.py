@@ -34,9 +34,9 @@ def make_env(cfg: "Config", render_mode: str | None = None) -> "CassieSineEnv":
 def load_policy(path: str | Path, device: str = "cpu") -> "ActorCriticPolicy":
     """The policy of a run folder, its best/ folder, a shipped policy (assets/policies/NAME) or a model
     file, as an SB3 policy: ``predict(obs, deterministic=True)`` on `make_env`'s raw observations."""
-    from gaitlab.policies import load_policy as load
+    from gaitlab.policies import load
 
-    return load(path, device)
+    return load(path, device)[0]
 
 
 def make_vec_env(cfg: "Config", n_envs: int | None = None, threads: int | None = None) -> "ThreadedVecEnv":

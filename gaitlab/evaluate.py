@@ -22,9 +22,9 @@ from gaitlab import config as config_module
 from gaitlab import conditioning, metrics, policies
 from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 from gaitlab.envs.cassie import CassieSineEnv, observation_size
-from gaitlab.errors import GaitlabError, RunFolderError
+from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
+from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
 STEP_COLUMNS = (
@@ -72,7 +72,7 @@ def evaluate(
     paths = open_run(run)
     trained = config_module.load(paths.config)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
-    policy, source = load_policy_of(paths, cfg.train.device, checkpoint)
+    policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, observation_size(cfg))  # before any warning: a policy that cannot run is one error
     for line in untrained_values(trained, cfg):
         print(f"gaitlab: warning: {line}", file=sys.stderr)
@@ -114,14 +114,6 @@ def check_episodes(episodes: int) -> None:
     """One line for an evaluation of no episodes."""
     if episodes < 1:
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
-
-
-def load_policy_of(paths: RunPaths, device: str, checkpoint: Path | str | None = None
-                   ) -> tuple[BasePolicy, policies.PolicySource]:
-    """A run's policy (model.zip, else its newest checkpoint), or the model file `checkpoint`."""
-    if checkpoint is not None and not Path(checkpoint).is_file():
-        raise RunFolderError(f"{checkpoint}: no such model file")
-    return policies.load(checkpoint if checkpoint is not None else paths.root, device)
 
 
 def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:

@@ -27,9 +27,9 @@ def rollout_states(cfg: Config, actions: np.ndarray, seed: int = 0) -> np.ndarra
 
 def policy_actions(run: Path | str, cfg: Config, steps: int, seed: int = 0) -> np.ndarray:
     """The actions a run's deterministic policy takes under `cfg`'s physics, to replay elsewhere."""
-    from gaitlab.policies import load_policy
+    from gaitlab.policies import load
 
-    policy = load_policy(run)
+    policy, _ = load(run)
     env = CassieSineEnv(cfg)
     obs, _ = env.reset(seed=seed)
     actions = []

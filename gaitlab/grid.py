@@ -101,7 +101,8 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
     from gaitlab.envs.cassie import CassieSineEnv
     from gaitlab.envs.robot import build_model
-    from gaitlab.evaluate import check_episodes, load_policy_of, provenance, rollouts
+    from gaitlab.evaluate import check_episodes, provenance, rollouts
+    from gaitlab.policies import load
 
     check_episodes(episodes)
     if overrides:
@@ -110,7 +111,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    policy, source = load_policy_of(paths, trained.train.device, checkpoint)
+    policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="points")

@@ -48,12 +48,6 @@ class PolicySource:
         return {"path": str(self.path), "timesteps": self.timesteps, "sha256": self.sha256}
 
 
-def load_policy(path: Path | str, device: str = "cpu") -> ActorCriticPolicy:
-    """The policy in `path`: a run folder, a run's best/ folder, a shipped policy folder
-    (assets/policies/NAME) or a model file; see `load`."""
-    return load(path, device)[0]
-
-
 def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, PolicySource]:
     """The policy in `path` and which file it came from.
 

@@ -132,12 +132,12 @@ def scheduled_snapshot_steps(height: np.ndarray, contact: np.ndarray, starts: Se
 def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path | str | None,
                  schedule: Sequence[tuple[float, Sequence[str]]]) -> list[Path]:
     # Imports MuJoCo, so only after MUJOCO_GL is settled.
-    from gaitlab.policies import load_policy
+    from gaitlab.policies import load
 
     paths = open_run(run)
     cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
     switches = _switches(paths.config, cfg, list(overrides), schedule)
-    policy = load_policy(paths.root, cfg.train.device)
+    policy, _ = load(paths.root, cfg.train.device)
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
     env = gaitlab.make_env(cfg)

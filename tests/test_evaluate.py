@@ -77,7 +77,7 @@ def test_checkpoint_evaluates_another_model_with_the_runs_config(tiny_run, tmp_p
     (tmp_path / "torn.zip").write_bytes(b"torn")
     with pytest.raises(RunFolderError, match="not a readable policy"):
         evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "torn.zip")
-    with pytest.raises(RunFolderError, match="no such model file"):
+    with pytest.raises(RunFolderError, match="nowhere.zip: no such run folder or model file"):
         evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "nowhere.zip")
 
 

@@ -37,12 +37,12 @@ def test_normalized_values_are_clipped_and_identity_before_any_statistics():
 def test_a_run_keeps_its_statistics_in_every_model_file_and_the_loaded_policy_applies_them(tmp_path):
     run = train(compose([*TINY, "ppo.normalize_observations=true", "train.total_timesteps=2048",
                          "train.checkpoint_every=1024", f"run.root={tmp_path}", "run.name=norm"]))
-    policy = policies.load_policy(run.root)
+    policy = policies.load(run.root)[0]
     normalizer = policy.features_extractor
     assert isinstance(normalizer, ObservationNormalizer)
     # Eight rollouts of 64 steps x 4 envs, the last one merged when training ended.
     assert normalizer.count.item() == 8 * 256
-    checkpoint = policies.load_policy(runs.checkpoints(run)[-1][1]).features_extractor
+    checkpoint = policies.load(runs.checkpoints(run)[-1][1])[0].features_extractor
     assert torch.equal(checkpoint.mean, normalizer.mean)
     # predict on raw observations equals the nets applied to the normalized ones
     obs = np.random.default_rng(1).normal(size=(5, 43)).astype(np.float32) * 3
@@ -56,4 +56,4 @@ def test_a_run_keeps_its_statistics_in_every_model_file_and_the_loaded_policy_ap
 
 
 def test_without_the_option_there_is_no_normalizer(trained_run):
-    assert not isinstance(policies.load_policy(trained_run).features_extractor, ObservationNormalizer)
+    assert not isinstance(policies.load(trained_run)[0].features_extractor, ObservationNormalizer)

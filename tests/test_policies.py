@@ -31,7 +31,7 @@ def test_a_policy_only_file_acts_like_the_checkpoint_it_came_from_without_optimi
 
 def test_the_library_loader_takes_a_run_folder(trained_run):
     np.testing.assert_array_equal(_actions(gaitlab.load_policy(trained_run)),
-                                  _actions(policies.load_policy(trained_run / "model.zip")))
+                                  _actions(policies.load(trained_run / "model.zip")[0]))
 
 
 def test_a_run_without_model_zip_uses_its_newest_readable_checkpoint_and_says_so(tiny_run, capsys):
