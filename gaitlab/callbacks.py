@@ -205,8 +205,8 @@ class PeriodicEvaluation(BaseCallback):
         self.cfg, self.run, self.clock, self.progress, self.signal_stop = cfg, run, clock, progress, signal_stop
         self.every = Every(cfg.train.eval_every)
         self.seeds = [EVAL_SEED + i for i in range(cfg.train.eval_episodes_during)]
-        history = read_csv(run.evaluations) if run.evaluations.is_file() else pd.DataFrame()
-        self.log = CsvLog(run.evaluations, EVAL_COLUMNS)
+        history = read_csv(run.eval_csv) if run.eval_csv.is_file() else pd.DataFrame()
+        self.log = CsvLog(run.eval_csv, EVAL_COLUMNS)
         self.last = int(history["timesteps"].iloc[-1]) if len(history) else -1
         self.streak = _trailing_true(criteria.evaluations_in_style(history, cfg.style)) if len(history) else 0
         self.ever_walked = bool(len(history)) and bool(history["walks"].astype(bool).any())

@@ -146,7 +146,7 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None, f
             save_policy(policy, partial / MODEL_FILE, origin.timesteps)
             shutil.copy(source.config, partial / source.config.name)
             write_atomic(partial / SHIPPED_FROM, json.dumps(origin.as_dict(), indent=2) + "\n")
-        for log, column in ((source.episodes, "timesteps"), (source.evaluations, "timesteps")):
+        for log, column in ((source.episodes, "timesteps"), (source.eval_csv, "timesteps")):
             if log.is_file():
                 shutil.copy(log, partial / log.name)
                 truncate_csv(partial / log.name, column, origin.timesteps)
@@ -163,7 +163,7 @@ def _walked(run: RunPaths, best: RunPaths | None) -> bool:
         except (OSError, ValueError, KeyError, TypeError):
             return False
     try:
-        return bool(read_csv(run.evaluations)["walks"].astype(bool).any()) if run.evaluations.is_file() else False
+        return bool(read_csv(run.eval_csv)["walks"].astype(bool).any()) if run.eval_csv.is_file() else False
     except (RunFolderError, KeyError):
         return False
 

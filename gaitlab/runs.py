@@ -78,8 +78,8 @@ class RunPaths:
         return self.root / "eval"
 
     @property
-    def evaluations(self) -> Path:
-        """eval.csv: one row per evaluation during training."""
+    def eval_csv(self) -> Path:
+        """eval.csv: one row per evaluation during training (the folder `eval` holds `gaitlab eval`'s)."""
         return self.root / "eval.csv"
 
     @property

@@ -113,7 +113,7 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     wall_offset = _wall_s_at(run, timesteps, status)
     truncate_csv(run.episodes, "timesteps", timesteps)
     truncate_csv(run.progress, "time/total_timesteps", timesteps)
-    truncate_csv(run.evaluations, "timesteps", timesteps)
+    truncate_csv(run.eval_csv, "timesteps", timesteps)
     return _learn(cfg, run, model, wall_offset)
 
 

@@ -62,7 +62,7 @@ def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwr
     best.root.mkdir(exist_ok=True)
     policies.save_policy(policy, best.model, 1024)
     shutil.copy(run.config, best.config)
-    run.evaluations.write_text("timesteps,walks\n1024,0\n2048,0\n")
+    run.eval_csv.write_text("timesteps,walks\n1024,0\n2048,0\n")
     with pytest.raises(RunFolderError, match="best/'s evaluation did not walk; .* or ship it anyway with --force"):
         policies.ship(tiny_run, tmp_path / "policies" / "tiny")
     (best.root / runs.BEST_EVALUATION).write_text(json.dumps({"evaluation": {"timesteps": 1024, "walks": True}}))
@@ -70,7 +70,7 @@ def test_ship_copies_the_best_policy_and_the_logs_up_to_it_and_refuses_to_overwr
     assert (shipped.root / runs.HISTORY_FILE).read_text() == (run.root / runs.HISTORY_FILE).read_text()
     np.testing.assert_array_equal(_actions(gaitlab.load_policy(shipped.root)), _actions(policy))
     assert policies.load(shipped.root)[1].timesteps == 1024
-    assert runs.read_csv(shipped.evaluations).timesteps.tolist() == [1024]
+    assert runs.read_csv(shipped.eval_csv).timesteps.tolist() == [1024]
     assert runs.read_csv(shipped.episodes).timesteps.max() <= 1024 < runs.read_csv(run.episodes).timesteps.max()
     assert shipped.config.read_text() == run.config.read_text()
     with pytest.raises(RunFolderError, match="exists already"):

@@ -15,7 +15,7 @@ EVAL = ["train.eval_every=512", "train.eval_episodes_during=2"]
 
 def test_evaluations_are_logged_every_eval_every_samples_and_at_the_end(tmp_path):
     run = train(compose([*TINY, *EVAL, "train.total_timesteps=2048", f"run.root={tmp_path}", "run.name=e"]))
-    rows = runs.read_csv(run.evaluations)
+    rows = runs.read_csv(run.eval_csv)
     assert list(rows.columns) == callbacks.EVAL_COLUMNS
     assert rows.timesteps.tolist() == [512, 1024, 1536, 2048]
     assert (rows.survival_min <= rows.survival_steps).all() and not rows.walks.any()
@@ -75,7 +75,7 @@ def test_stop_after_in_style_ends_the_run_after_that_many_evaluations_in_style(t
     run = train(compose([*TINY, "train.eval_every=256", "train.eval_episodes_during=1", "train.stop_after_in_style=2",
                          "train.total_timesteps=100000", f"run.root={tmp_path}", "run.name=stop"]))
     status = runs.read_status(run)
-    rows = runs.read_csv(run.evaluations)
+    rows = runs.read_csv(run.eval_csv)
     assert status["state"] == runs.COMPLETED and "walked in style in 2 evaluations in a row" in status["stopped"]
     assert rows.walks.tolist() == [1, 1, 1] and rows.in_style.tolist() == [0, 1, 1]
     assert run.model.is_file()
@@ -125,10 +125,10 @@ def test_old_evaluations_are_judged_in_style_from_their_clearance_and_stride():
 def test_resume_drops_evaluations_after_its_checkpoint(tmp_path):
     run = train(compose([*TINY, *EVAL, "train.total_timesteps=1024", "train.checkpoint_every=512",
                          f"run.root={tmp_path}", "run.name=r"]))
-    with run.evaluations.open("a") as f:
+    with run.eval_csv.open("a") as f:
         f.write("999999,1.0,30,30,,,,0.05,0,0.1\n")  # as if logged after the last checkpoint
     resume(run.root, ["train.total_timesteps=2048"])
-    rows = runs.read_csv(run.evaluations)
+    rows = runs.read_csv(run.eval_csv)
     assert rows.timesteps.tolist() == [512, 1024, 1536, 2048]
 
 

@@ -88,7 +88,7 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
         columns={PROGRESS_SAMPLES: "timesteps"})
     steps, result = _read_evaluation(paths)
     grid = _read_log(paths.eval / EVAL_GRID, "style map", list(style_map.STYLE_MAP_COLUMNS))
-    evaluations = _read_log(paths.evaluations, "evaluations during training",
+    evaluations = _read_log(paths.eval_csv, "evaluations during training",
                             ["timesteps", "wall_s", "walks", "clearance", "stride_period", *(column for column, _, _ in EVALUATION_PANELS)])
     if episodes.empty and steps is None and grid.empty:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
