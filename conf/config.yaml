@@ -39,7 +39,7 @@ train:
   eval_episodes: 10            # deterministic evaluation at the end of training; 0 = none
   device: cpu
   tensorboard: false           # true: SB3's TensorBoard logs in RUN/tensorboard too (tensorboard --logdir runs/);
-                               # needs pip install 'gaitlab[tensorboard]'
+                               # needs the tensorboard package (pip install -e '.[tensorboard]' in a checkout)
 
 run:
   name: null                   # null = <style>-<command>-<ablation>-<timestamp>

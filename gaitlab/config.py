@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import importlib.util
+import functools
 import typing
 import math
 import os
@@ -273,9 +273,24 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     return from_container(OmegaConf.to_container(raw, resolve=True))
 
 
+CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts from: the one the recipe walks in
+
+
 def style_option(name: str) -> StyleConfig:
     """The style of the option conf/style/<name>.yaml."""
+    return dataclasses.replace(_style_option(name))
+
+
+@functools.lru_cache(maxsize=None)
+def _style_option(name: str) -> StyleConfig:
     return compose([f"style={name}"]).style
+
+
+def curriculum_moves_nothing(cfg: Config) -> bool:
+    """Whether `ppo.style_curriculum` changes nothing for `cfg`: every fixed style value is already the
+    curriculum's first style's (the paper's style, or a range that each episode draws from)."""
+    first = _style_option(CURRICULUM_FIRST_STYLE)
+    return all(is_range(getattr(cfg.style, key)) or getattr(cfg.style, key) == getattr(first, key) for key in STYLE_KEYS)
 
 
 def override_key(override: str) -> str:
@@ -384,10 +399,14 @@ def overrides_of(cfg: Config) -> dict[str, Any]:
 
 
 def experiment(cfg: Config, seed: bool = True) -> dict[str, Any]:
-    """`flatten(cfg)` without what does not make another experiment: EXPERIMENT_NEUTRAL_KEYS, run.*
-    and, unless `seed`, train.seed (runs that differ only in it are repeats)."""
+    """`flatten(cfg)` without what does not make another experiment: EXPERIMENT_NEUTRAL_KEYS, run.*,
+    `ppo.style_curriculum` where it moves nothing (`curriculum_moves_nothing`: a run of the paper's
+    style is the same experiment with it or without) and, unless `seed`, train.seed (runs that differ
+    only in it are repeats)."""
+    inert = {"ppo.style_curriculum"} if curriculum_moves_nothing(cfg) else set()
     return {key: value for key, value in flatten(cfg).items()
-            if key not in EXPERIMENT_NEUTRAL_KEYS and not key.startswith("run.") and (seed or key != "train.seed")}
+            if key not in EXPERIMENT_NEUTRAL_KEYS and key not in inert and not key.startswith("run.")
+            and (seed or key != "train.seed")}
 
 
 def _frozen(value: Any) -> Any:
@@ -454,8 +473,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("train.stop_after_in_style", _positive_or_null, "must be a positive integer, or null to train to train.total_timesteps"),
     ("train.stop_after_in_style", lambda value, cfg: not value or cfg.train.eval_every > 0,
      "needs evaluations during training (train.eval_every > 0)"),
-    ("train.tensorboard", lambda value, cfg: not value or importlib.util.find_spec("tensorboard") is not None,
-     "needs the tensorboard package: pip install 'gaitlab[tensorboard]'"),
     *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
     *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
     ("ppo.desired_kl", _positive_or_null, "must be > 0, or null for the paper's constant learning rate"),

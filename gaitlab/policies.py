@@ -121,12 +121,12 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None, f
     best = RunPaths(source.best)
     if model is None and (not best.model.is_file() or not best.config.is_file()):
         raise RunFolderError(f"{source.root}: no best/ policy yet (the evaluations during training keep it)")
+    if model is not None and not Path(model).is_file():
+        raise RunFolderError(f"{model}: no such model file")
     if not force and not _walked(source, best if model is None else None):
         what = "best/'s evaluation did not walk" if model is None else "no evaluation during training walked"
         raise RunFolderError(f"{source.root}: {what}; train it on (gaitlab train resume={source.root} "
                              "train.total_timesteps=...) or ship it anyway with --force")
-    if model is not None and not Path(model).is_file():
-        raise RunFolderError(f"{model}: no such model file")
     if model is not None and not Path(model).resolve().is_relative_to(source.root.resolve()):
         raise RunFolderError(f"{model}: not a model file of {source.root}; ship it from its own run")
     target = Path(target)

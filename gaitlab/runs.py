@@ -171,17 +171,20 @@ def checkpoint_timesteps(path: Path) -> int | None:
     return int(digits) if prefix == "step" and digits.isdigit() else None
 
 
-def evaluated_checkpoints(run: RunPaths) -> set[Path]:
-    """The checkpoints that an evaluation in RUN/eval (or a folder below it) names as the model it
-    evaluated: rotation keeps them, so that an evaluation's model file stays there to rerun."""
+def evaluated_checkpoints(run: RunPaths) -> set[str]:
+    """The names of the checkpoints that an evaluation in RUN/eval (or a folder below it: metrics.json,
+    grid.json) names as the model it evaluated: rotation keeps them, so that the evaluation can be
+    rerun. A recorded path is matched by its last three parts (RUN/checkpoints/step_N.zip), since it
+    is as the user typed it, relative to wherever they were."""
     named = set()
-    for record in run.eval.rglob(EVAL_METRICS) if run.eval.is_dir() else ():
+    records = [*run.eval.rglob(EVAL_METRICS), *run.eval.rglob(EVAL_GRID_SOURCE)] if run.eval.is_dir() else []
+    for record in records:
         try:
             path = Path(json.loads(record.read_text())["model"]["path"])
         except (OSError, ValueError, KeyError, TypeError):
             continue
-        if path.parent.resolve() == run.checkpoints.resolve():
-            named.add(path.resolve())
+        if path.parent.name == run.checkpoints.name and path.parent.parent.name == run.root.resolve().name:
+            named.add(path.name)
     return named
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import math
 import sys
@@ -39,7 +40,6 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/std"]
 CHECKPOINTS_KEPT = 3
 TENSORBOARD_FOLDER = "tensorboard"
-CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts from: the one the recipe walks in
 ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # config.ACTIVATIONS
 # torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
 ADAM_KERNEL = {"fused": True}
@@ -50,6 +50,7 @@ def train(cfg: Config) -> RunPaths:
 
     The env is built before the folder is created, so a config or model problem leaves nothing behind.
     """
+    check_can_train(cfg)
     venv = gaitlab.make_vec_env(cfg)
     run = create_run_folder(Path(cfg.run.root), cfg.run.name or run_name(cfg), unique=cfg.run.name is None)
     config_module.save(cfg, run.config)
@@ -92,14 +93,19 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     cfg = config_module.load(run.config, overrides, within_ranges=False)
     changed = config_module.changed_keys(before, cfg)
     _check_resume_changes(run, changed, overrides)
+    check_can_train(cfg)
     status = read_status(run)
     if being_trained(run):
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
     model, timesteps, unreadable = _load_latest_checkpoint(run, cfg, venv)
-    if timesteps >= cfg.train.total_timesteps and status.get("state") == COMPLETED:
+    # A run stopped after its last sample, before it was marked completed, is completed now; one that
+    # is complete, or a budget lowered below its samples, is refused.
+    if timesteps >= cfg.train.total_timesteps and (status.get("state") == COMPLETED
+                                                   or "train.total_timesteps" in changed):
         venv.close()
-        raise RunFolderError(f"{run.root} is complete, with {timesteps} of train.total_timesteps="
+        done = "is complete" if status.get("state") == COMPLETED else "has more samples than that"
+        raise RunFolderError(f"{run.root} {done}, with {timesteps} of train.total_timesteps="
                              f"{cfg.train.total_timesteps}; raise train.total_timesteps to continue it")
     # Only now that the resume will happen is anything in the run changed.
     for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
@@ -134,6 +140,10 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     cfg = config_module.load(source.config, overrides, allow_groups=True, within_ranges=False)
     if cfg.run.name == source_name:
         cfg.run.name = f"{source.root.name}-from-{timesteps}"
+    if timesteps >= cfg.train.total_timesteps:
+        raise RunFolderError(f"{checkpoint}: already has {timesteps} of train.total_timesteps="
+                             f"{cfg.train.total_timesteps}; give the branch a larger train.total_timesteps")
+    check_can_train(cfg)
     run = create_run_folder(Path(cfg.run.root), cfg.run.name)
     config_module.save(cfg, run.config)
     write_atomic(run.root / "command.txt", command_line() + "\n")
@@ -218,7 +228,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
-        *([StyleCurriculum(config_module.style_option(CURRICULUM_FIRST_STYLE), cfg.style, *cfg.ppo.style_curriculum)]
+        *([StyleCurriculum(config_module.style_option(config_module.CURRICULUM_FIRST_STYLE), cfg.style, *cfg.ppo.style_curriculum)]
           if cfg.ppo.style_curriculum else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
@@ -281,6 +291,13 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (np.floating, np.integer)):
         return value.item()
     return value
+
+
+def check_can_train(cfg: Config) -> None:
+    """What training needs beyond a valid config, checked before anything is created or changed."""
+    if cfg.train.tensorboard and importlib.util.find_spec("tensorboard") is None:
+        raise ConfigError("train.tensorboard=true needs the tensorboard package: pip install tensorboard "
+                          "(in a checkout: pip install -e '.[tensorboard]')")
 
 
 def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
@@ -350,7 +367,7 @@ def _save_checkpoint(run: RunPaths, model: PPO, clock: Clock) -> None:
     save_model(model, checkpoint_path(run, timesteps))
     evaluated = evaluated_checkpoints(run)
     for _, old in checkpoints(run)[:-CHECKPOINTS_KEPT]:
-        if old.resolve() not in evaluated:
+        if old.name not in evaluated:
             old.unlink(missing_ok=True)
     write_status(run, RUNNING, timesteps=timesteps, wall_s=clock.now(), checkpoint_wall_s=clock.now(),
                  checkpoint_timesteps=timesteps)

@@ -67,3 +67,12 @@ def test_the_curriculum_needs_an_order_and_the_paper_algorithm_has_none():
     with pytest.raises(ConfigError, match="ppo.style_curriculum=\\[2000, 1000\\]: must be \\[start, end\\]"):
         compose(["ppo.style_curriculum=[2000,1000]"])
     assert compose(["ppo=paper"]).ppo.style_curriculum is None
+
+
+def test_a_paper_style_run_is_the_same_experiment_with_the_curriculum_or_without():
+    from gaitlab.config import experiment
+
+    assert experiment(compose([])) == experiment(compose(["ppo.style_curriculum=null"]))
+    assert experiment(compose(["style=range"])) == experiment(compose(["style=range", "ppo.style_curriculum=null"]))
+    assert experiment(compose(["style=clearance_0.20"])) != experiment(compose(["style=clearance_0.20",
+                                                                                "ppo.style_curriculum=null"]))

@@ -286,3 +286,25 @@ def test_committed_checkpoints_that_pickled_the_old_module_paths_still_load(chec
 
     model = PPO.load(Path(__file__).resolve().parents[1] / checkpoint)
     assert type(model.learning_rate) is getattr(schedules, schedule)
+
+
+def test_a_branch_from_a_checkpoint_at_its_budget_is_refused_before_anything_is_made(tiny_overrides):
+    from gaitlab.train import branch
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=256", "run.name=short"]))
+    [(_, checkpoint)] = checkpoints(run)[-1:]
+    with pytest.raises(Exception, match="already has 256 of train.total_timesteps=256; give the branch a larger"):
+        branch(checkpoint, ["style=clearance_0.20", "run.name=br"])
+    assert not (run.root.parent / "br").exists()
+
+
+def test_tensorboard_without_its_package_is_refused_before_a_run_folder_is_made(tiny_overrides, monkeypatch):
+    import importlib.util
+
+    from gaitlab.errors import ConfigError
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "tensorboard" else real(name, *a))
+    with pytest.raises(ConfigError, match="^train.tensorboard=true needs the tensorboard package"):
+        train(compose([*tiny_overrides, "train.tensorboard=true", "run.name=tb"]))
+    assert not (Path(tiny_overrides[-1].split("=", 1)[1]) / "tb").exists()

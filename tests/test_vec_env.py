@@ -84,3 +84,9 @@ def test_returned_arrays_are_not_reused_between_steps(model):
     kept = first.copy()
     venv.step(np.zeros((2, 10), dtype=np.float32))
     np.testing.assert_array_equal(first, kept)
+
+
+def test_envs_of_different_configs_are_refused(model):
+    envs = [CassieSineEnv(compose(["sim=paper"]), model=model), CassieSineEnv(compose(["sim=paper", "command=lateral"]), model=model)]
+    with pytest.raises(ValueError, match="one config and one compiled model"):
+        ThreadedVecEnv(envs, threads=1)

@@ -87,6 +87,10 @@ def main() -> None:
         other = Path(folder) / "other"
         subprocess.run(["git", "worktree", "add", "--detach", str(other), args.rev], cwd=ROOT, check=True,
                        capture_output=True)
+        # The package maps conf/ and sweeps/ into gaitlab.conf and gaitlab.sweeps (pyproject.toml); on
+        # PYTHONPATH the checkout needs them inside gaitlab/, or the installed tree's would be imported.
+        for folder_name in ("conf", "sweeps"):
+            (other / "gaitlab" / folder_name).symlink_to(other / folder_name)
         try:
             sources = {args.rev: other, "this tree": ROOT}
             rates = {(name, stage): [] for name in sources for stage in ("vec_env", "training")}
