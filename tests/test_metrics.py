@@ -180,7 +180,7 @@ def test_summary_has_the_same_keys_per_episode_and_in_the_mean_with_targets_besi
 def test_first_success_is_when_the_rolling_mean_survival_reaches_300():
     import pandas as pd
 
-    from gaitlab.metrics import first_success
+    from gaitlab.criteria import first_success
 
     # 64 episodes of 100 steps, then episodes of 600: the mean of the last 64 reaches 300 once
     # 64 * 300 = 19200 steps are in the window, i.e. (19200 - 6400) / 500 = 25.6 -> 26 long episodes.

@@ -80,8 +80,10 @@ def _experiment_key(cfg: Config) -> tuple:
 
 
 def _varying_keys(flat: Sequence[dict[str, Any]]) -> list[str]:
+    """The keys whose values differ between the experiments that hold them (`experiment` leaves out a
+    key that changes nothing, e.g. the style curriculum of a paper-style run)."""
     keys = sorted({key for f in flat for key in f})
-    return [key for key in keys if len({repr(f.get(key)) for f in flat}) > 1]
+    return [key for key in keys if len({repr(f[key]) for f in flat if key in f}) > 1]
 
 
 def learning_title(configs: Sequence[Config]) -> str:
