@@ -18,7 +18,7 @@ ppo:
   n_steps: 256
   batch_size: 1024
   n_epochs: 5
-  learning_rate: 5.0e-05
+  learning_rate: 0.0003
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
@@ -27,10 +27,13 @@ ppo:
   max_grad_norm: 0.5
   target_kl: 0.03
   desired_kl: null
-  learning_rate_half_life: null
+  learning_rate_half_life: 1000000
   normalize_observations: true
   std_half_life: 1000000
   std_floor: 0.1
+  style_curriculum:
+  - 1000000
+  - 2000000
   policy_kwargs:
     net_arch:
       pi:
@@ -83,18 +86,22 @@ task:
   truncate_target: false
   penalize_vertical_velocity: false
   resample_every: null
+  stepping_pose: 0.0
+  max_velocity_scale: null
+  observe_path_offset: false
 train:
-  total_timesteps: 6291472
-  seed: 1
+  total_timesteps: 4194304
+  seed: 0
   n_envs: 16
   threads: 1
   torch_threads: 1
   checkpoint_every: 204800
   eval_every: 262144
   eval_episodes_during: 5
-  stop_after_walking: null
+  stop_after_in_style: 4
   eval_episodes: 10
   device: cpu
+  tensorboard: false
 run:
-  name: clearance_0.20-from-paper-forward
-  root: assets/recipe
+  name: clearance_0.20-curriculum1Mto2M-seed0
+  root: assets/recipe/style-screen
