@@ -88,7 +88,7 @@ class ActionStdBounds(BaseCallback):
     The ceiling starts at the initial std, exp(log_std_init), and halves every `half_life` samples;
     the floor stays. Early on a wide std explores into the reference's gait, later a narrow one lets
     the gait settle: a learned std left to itself falls by only ~0.1 per million samples here
-    (docs/results.md). Applied before each rollout, so a rollout and the update that learns from
+    (docs/research/recipe.md, "The first screening"). Applied before each rollout, so a rollout and the update that learns from
     it see the same std.
     """
 

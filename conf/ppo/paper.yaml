@@ -12,7 +12,7 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 # Not an SB3 argument, and off in the paper: when set, the learning rate adapts after each update
-# so that the update's mean approx_kl stays near it (docs/results.md, "PPO's step size").
+# so that the update's mean approx_kl stays near it (docs/research/recipe.md, "The option: ppo.desired_kl=0.01").
 desired_kl: null
 learning_rate_half_life: null  # samples: the rate halves every this many (off in the paper)
 # SB3's early stop of an update's epochs (off in the paper), and observation normalization (not an SB3
