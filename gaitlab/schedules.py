@@ -88,8 +88,8 @@ class ActionStdBounds(BaseCallback):
     The ceiling starts at the initial std, exp(log_std_init), and halves every `half_life` samples;
     the floor stays. Early on a wide std explores into the reference's gait, later a narrow one lets
     the gait settle: a learned std left to itself falls by only ~0.1 per million samples here
-    (docs/research/recipe.md, "The first screening"). Applied before each rollout, so a rollout and the update that learns from
-    it see the same std.
+    (docs/research/recipe.md, "The first screening"). Applied before each rollout, so a rollout and
+    the update that learns from it see the same std.
     """
 
     def __init__(self, initial_std: float, half_life: int | None, floor: float | None):
