@@ -360,25 +360,31 @@ def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.nda
         if done:
             info["episode"] = env._episode_summary(bool(terminated[i]), bool(truncated[i]), str(causes[i]))
         infos.append(info)
-    observe(envs, obs, phase)
+    observe(envs, obs, phase, (qpos, qvel, pelvis, quaternion))  # resampling moves no body
     if unstable.any():  # a diverged state's observation, made finite for the policy
         obs[unstable] = np.nan_to_num(obs[unstable], posinf=0.0, neginf=0.0)
     return total, terminated, truncated, infos
 
 
-def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | None = None) -> None:
+def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | None = None,
+            state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
     """Writes each env's observation of its state now into the rows of `obs`: the paper's 43, then the
     style's (`style.observed`) and the path offset's (`task.observe_path_offset`).
 
     Args:
         phase: the envs' gait phases, where the caller has them; else each env's `phase`.
+        state: (qpos, qvel, pelvis position, pelvis quaternion) stacked over the envs, where the
+            caller has gathered them (`finish_steps`); else gathered here.
     """
     cfg, layout = envs[0].config, envs[0].layout
     phase = np.array([env.phase for env in envs]) if phase is None else phase
-    qpos = np.stack([env.data.qpos for env in envs])
-    qvel = np.stack([env.data.qvel for env in envs])
-    obs[:, 0] = [env.data.xpos[layout.pelvis_body, 2] for env in envs]
-    obs[:, 1:5] = [env.data.xquat[layout.pelvis_body] for env in envs]
+    if state is None:
+        state = (np.stack([env.data.qpos for env in envs]), np.stack([env.data.qvel for env in envs]),
+                 np.stack([env.data.xpos[layout.pelvis_body] for env in envs]),
+                 np.stack([env.data.xquat[layout.pelvis_body] for env in envs]))
+    qpos, qvel, pelvis, quaternion = state
+    obs[:, 0] = pelvis[:, 2]
+    obs[:, 1:5] = quaternion
     obs[:, 5:19] = qpos[:, layout.joint_qpos]
     obs[:, 19:25] = qvel[:, layout.root_qvel]
     obs[:, 25:39] = qvel[:, layout.joint_qvel]
@@ -390,7 +396,7 @@ def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | 
         end += conditioning.STYLE_OBSERVATION_SIZE
         obs[:, OBS_SIZE:end] = [conditioning.style_observation(env.style) for env in envs]
     if cfg.task.observe_path_offset:
-        obs[:, end:end + PATH_OFFSET_SIZE] = [env._path() - env.data.xpos[layout.pelvis_body, :2] for env in envs]
+        obs[:, end:end + PATH_OFFSET_SIZE] = np.array([env._path() for env in envs]) - pelvis[:, :2]
 
 
 FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
