@@ -13,8 +13,8 @@ import gymnasium
 if TYPE_CHECKING:
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    from gaitlab.config import Config
     from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.schema import Config
     from gaitlab.vec_env import ThreadedVecEnv
 
 __version__ = "0.1.0"

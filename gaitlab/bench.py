@@ -17,9 +17,10 @@ import mujoco
 import numpy as np
 import torch
 
-from gaitlab.config import Config, default_threads
+from gaitlab.config import default_threads
 from gaitlab.envs.cassie import CassieSineEnv
 from gaitlab.envs.robot import CassieLayout, build_model
+from gaitlab.schema import Config
 from gaitlab.vec_env import ThreadedVecEnv
 
 

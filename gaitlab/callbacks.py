@@ -18,11 +18,12 @@ from stable_baselines3.common.callbacks import BaseCallback
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import criteria, curriculum, metrics
-from gaitlab.config import Config, StyleConfig, default_threads
+from gaitlab.config import default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 # KLAdaptiveRate also for the checkpoints that pickled it as gaitlab.callbacks.KLAdaptiveRate (gaitlab.schedules).
 from gaitlab.schedules import KLAdaptiveRate  # noqa: F401
+from gaitlab.schema import Config, StyleConfig
 
 
 class Clock:

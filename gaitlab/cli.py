@@ -9,8 +9,9 @@ from typing import Annotated, Iterator, Optional
 
 import typer
 
-from gaitlab.config import GROUPS, group_options
+from gaitlab.config import group_options
 from gaitlab.errors import GaitlabError
+from gaitlab.schema import GROUPS
 
 app = typer.Typer(
     no_args_is_help=True,
@@ -269,7 +270,7 @@ def sweep(
              "array_parallelism=8.", show_default=False)] = None,
 ) -> None:
     """Run a study: every variant x seed as a training run in one folder runs/<kind>-<name>-<time>/,
-    with study.yaml and summary.csv (docs/studies.md).
+    with study.yaml and jobs.csv (docs/studies.md).
 
     Example: gaitlab sweep ablation=normalization train.total_timesteps=4096 seeds=2
     """

@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, CommandConfig, StyleConfig, bounds, is_range
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, CommandConfig, StyleConfig, bounds, is_range
 
 STYLE_OBSERVATION_SIZE = len(STYLE_KEYS)
 # The observed style is (value - centre) / half-span with these fixed constants, so that the default

@@ -1,7 +1,7 @@
-"""Typed configuration: Hydra composes conf/, OmegaConf checks it against these dataclasses.
+"""Configuration: Hydra composes conf/ with a user's overrides into a checked, typed `Config`.
 
-The YAML files in conf/ hold every value; the dataclasses below are only the schema. Library
-code takes a `Config`, never a raw DictConfig.
+The YAML files in conf/ hold every value and gaitlab.schema their types; this module composes
+them, checks what the types cannot (`RULES`), and reads and writes a run's config.yaml.
 """
 
 from __future__ import annotations
@@ -9,20 +9,19 @@ from __future__ import annotations
 import copy
 import dataclasses
 import functools
-import typing
 import math
 import os
-from dataclasses import dataclass, field
+import typing
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable, Iterator, Optional
+from typing import Any, Callable, Iterator
 
-from omegaconf import MISSING, OmegaConf
+from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gaitlab.errors import ConfigError, first_line
+from gaitlab.schema import COMMAND_KEYS, GROUPS, STYLE_KEYS, Config, StyleConfig, bounds, is_range
 
-GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,
 # and runs that differ only in them (and the seed) are repeats of one experiment.
 EXPERIMENT_NEUTRAL_KEYS = (
@@ -54,188 +53,6 @@ def _exclusive(overrides: list[str]) -> list[str]:
             added += [f"{key}=null" for key in keys if key not in given]
     return [*overrides, *added]
 
-
-# A style or command value is a number (fixed, as in the paper) or a range [low, high] that each
-# episode draws from uniformly (`style=range`, `command=range`; gaitlab.conditioning).
-Value = Any  # float | [float, float]; OmegaConf's schemas cannot say "either"
-
-
-@dataclass
-class StyleConfig:
-    """The reference's shape (eq. 11-12)."""
-
-    name: str = MISSING
-    clearance: Value = MISSING  # m, peak foot height h - dh
-    double_support_ratio: Value = MISSING  # dh / h
-    period: Value = MISSING  # s
-    observed: bool = False  # the observation holds the style: a style-conditioned policy (style=range)
-
-    @property
-    def amplitude(self) -> float:
-        """h of eq. 11 (m), of a fixed style."""
-        return self.clearance / (1.0 - self.double_support_ratio)
-
-    @property
-    def offset(self) -> float:
-        """dh of eq. 11 (m), of a fixed style."""
-        return self.double_support_ratio * self.amplitude
-
-
-STYLE_KEYS = ("clearance", "double_support_ratio", "period")
-COMMAND_KEYS = ("vx", "vy")
-
-
-@dataclass
-class CommandConfig:
-    name: str = MISSING
-    vx: Value = MISSING  # m/s
-    vy: Value = MISSING  # m/s
-
-
-def is_range(value: Any) -> bool:
-    """Whether a style or command value is a range [low, high] rather than a number."""
-    return isinstance(value, (list, tuple))
-
-
-def bounds(value: Any) -> tuple[float, float]:
-    """(low, high) of a range; (value, value) of a number."""
-    return (float(value[0]), float(value[1])) if is_range(value) else (float(value), float(value))
-
-
-def ranged(section: "StyleConfig | CommandConfig") -> bool:
-    """Whether a style or command holds any range (is drawn per episode), not only numbers."""
-    keys = STYLE_KEYS if isinstance(section, StyleConfig) else COMMAND_KEYS
-    return any(is_range(getattr(section, key)) for key in keys)
-
-
-@dataclass
-class AblationConfig:
-    """Weights of eq. 1 and whether r_I is normalized (eq. 3)."""
-
-    name: str = MISSING
-    imitation_weight: float = MISSING
-    performance_weight: float = MISSING
-    normalize_imitation: bool = MISSING
-
-
-@dataclass
-class NetArch:
-    pi: list[int] = MISSING
-    vf: list[int] = MISSING
-
-
-@dataclass
-class PolicyKwargs:
-    net_arch: NetArch = MISSING
-    activation_fn: str = MISSING  # relu | tanh | elu
-    log_std_init: float = MISSING
-
-
-@dataclass
-class PPOConfig:
-    """stable-baselines3 PPO keyword arguments, verbatim names."""
-
-    name: str = MISSING
-    n_steps: int = MISSING
-    batch_size: int = MISSING
-    n_epochs: int = MISSING
-    learning_rate: float = MISSING
-    gamma: float = MISSING
-    gae_lambda: float = MISSING
-    clip_range: float = MISSING
-    ent_coef: float = MISSING
-    vf_coef: float = MISSING
-    max_grad_norm: float = MISSING
-    target_kl: Optional[float] = None  # SB3's early stop of an update's epochs; None: off (the paper)
-    desired_kl: Optional[float] = None  # None: constant learning_rate (the paper)
-    learning_rate_half_life: Optional[int] = None  # samples; None: constant learning_rate (the paper)
-    normalize_observations: bool = False  # running mean/std inside the policy (gaitlab.normalization)
-    std_half_life: Optional[int] = None  # samples: the action std's ceiling halves every this many; None: no ceiling
-    std_floor: Optional[float] = None  # the action std never falls below this; None: no floor (the paper)
-    # [start, end] samples: training episodes follow the paper's style until start, then a style that
-    # moves linearly to the asked one by end (gaitlab.curriculum); None: the asked style throughout (the paper)
-    style_curriculum: Optional[list[int]] = None
-    policy_kwargs: PolicyKwargs = MISSING
-
-
-@dataclass
-class SimConfig:
-    name: str = MISSING
-    timestep: float = MISSING  # s
-    control_period: float = MISSING  # s
-    integrator: Optional[str] = None  # None keeps the model's
-    solver: Optional[str] = None
-    iterations: Optional[int] = None
-    ls_iterations: Optional[int] = None
-
-    @property
-    def substeps(self) -> int:
-        """Physics steps per action."""
-        return round(self.control_period / self.timestep)
-
-
-@dataclass
-class RobotConfig:
-    name: str = MISSING
-    mjcf: Optional[str] = None  # None = MuJoCo Menagerie
-    menagerie_model: str = MISSING
-    menagerie_entry: str = MISSING
-    foot_height_offset: float = MISSING  # m
-    kp: list[float] = MISSING  # per leg motor, N m / rad
-    kd: list[float] = MISSING  # per leg motor, N m s / rad
-    nominal_targets: list[float] = MISSING  # rad
-    action_limit: float = MISSING  # rad
-
-
-@dataclass
-class TaskConfig:
-    episode_steps: int = MISSING
-    min_pelvis_height: float = MISSING  # m
-    max_pelvis_height: float = MISSING  # m
-    tracking_radius: float = MISSING  # m
-    nominal_pelvis_height: float = MISSING  # m
-    truncate_target: bool = MISSING
-    penalize_vertical_velocity: bool = MISSING
-    resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode
-    stepping_pose: float = 0.0  # rad of hip pitch each leg is spread at reset, the next swing foot behind; 0: standing
-    max_velocity_scale: Optional[float] = None  # m/s: ceiling on eq. 5's velocity scale; None: none, the paper's
-    observe_path_offset: bool = False  # also observe the commanded path's x-y offset from the pelvis (m); False: the paper's
-
-
-@dataclass
-class TrainConfig:
-    total_timesteps: int = MISSING
-    seed: int = MISSING
-    n_envs: int = MISSING
-    threads: Optional[int] = None  # None = all cores
-    torch_threads: Optional[int] = None  # PPO update; None = all cores
-    checkpoint_every: int = MISSING  # samples
-    # Defaults for configs saved before these keys existed: those runs had no evaluations during training.
-    eval_every: int = 0  # samples between evaluations during training; 0 = none
-    eval_episodes_during: int = 5
-    stop_after_in_style: Optional[int] = None  # stop once this many evaluations in a row walked in style
-    eval_episodes: int = MISSING
-    device: str = MISSING
-    tensorboard: bool = False  # also log to RUN/tensorboard with SB3's writer (needs the tensorboard package)
-
-
-@dataclass
-class RunConfig:
-    name: Optional[str] = None
-    root: str = MISSING
-
-
-@dataclass
-class Config:
-    style: StyleConfig = field(default_factory=StyleConfig)
-    command: CommandConfig = field(default_factory=CommandConfig)
-    ablation: AblationConfig = field(default_factory=AblationConfig)
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-    sim: SimConfig = field(default_factory=SimConfig)
-    robot: RobotConfig = field(default_factory=RobotConfig)
-    task: TaskConfig = field(default_factory=TaskConfig)
-    train: TrainConfig = field(default_factory=TrainConfig)
-    run: RunConfig = field(default_factory=RunConfig)
 
 
 def config_dir() -> Path:

@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 
 from gaitlab import metrics
-from gaitlab.config import COMMAND_KEYS, Config, StyleConfig, ranged
 from gaitlab.progress import RECENT_EPISODES
+from gaitlab.schema import COMMAND_KEYS, Config, StyleConfig, ranged
 
 # A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).
 COMPARED_METRICS = ("survival_steps", "velocity_error", "clearance", "stride_period")

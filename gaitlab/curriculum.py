@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from gaitlab.config import STYLE_KEYS, StyleConfig, is_range
+from gaitlab.schema import STYLE_KEYS, StyleConfig, is_range
 
 
 def fraction(samples: int, start: int, end: int) -> float:

@@ -20,11 +20,11 @@ from stable_baselines3.common.policies import BasePolicy
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import conditioning, metrics, policies
-from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 from gaitlab.envs.cassie import CassieSineEnv, observation_size
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
 STEP_COLUMNS = (

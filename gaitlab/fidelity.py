@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gaitlab.config import Config
 from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.schema import Config
 
 
 def rollout_states(cfg: Config, actions: np.ndarray, seed: int = 0) -> np.ndarray:

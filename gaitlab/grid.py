@@ -19,10 +19,10 @@ import pandas as pd
 
 from gaitlab import conditioning, criteria, metrics
 from gaitlab import config as config_module
-from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, EVAL_OFF_GRID, open_run, write_atomic
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
 
 # The grid's values where the run trained on a range: the paper's styles (Fig. 7-10) and the midpoints
 # between them, and its three commands (Fig. 4-6). Values outside the run's range are left out.

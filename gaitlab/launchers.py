@@ -160,7 +160,7 @@ def launch(options: LaunchOptions, folder: Path, jobs: list[Job], record: Record
     """Runs every job through the chosen launcher, calling `record` as each ends.
 
     Raises:
-        KeyboardInterrupt or Interrupted: the sweep was stopped; the runs stopped are resumable.
+        KeyboardInterrupt or Interrupted: the study was stopped; the runs stopped are resumable.
     """
     overrides = options.thread_overrides()
     pending = []

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitlab.config import StyleConfig
+from gaitlab.schema import StyleConfig
 
 # Right foot runs half a period behind the left (eq. 12).
 FOOT_PHASE_SHIFTS = np.array([0.0, np.pi])

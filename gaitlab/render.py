@@ -22,11 +22,12 @@ from matplotlib.figure import Figure
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import errors, metrics
-from gaitlab.config import COMMAND_KEYS, STYLE_KEYS, Config, is_range, override_key
+from gaitlab.config import override_key
 from gaitlab.errors import GaitlabError
 from gaitlab.figures import save_figure
 from gaitlab.progress import Progress
 from gaitlab.runs import open_run, write_atomic
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 
 VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"

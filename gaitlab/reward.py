@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitlab.config import AblationConfig
+from gaitlab.schema import AblationConfig
 
 IMITATION_TOLERANCE = 0.05  # m, eq. 2
 IMITATION_LOWER_BOUND = 0.4  # B_lower, eq. 3: slightly above a random policy's r_I*

@@ -13,7 +13,7 @@ import math
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from gaitlab.config import Config
+from gaitlab.schema import Config
 
 
 def learning_rate(cfg: Config) -> "float | KLAdaptiveRate | HalvingRate":

@@ -24,13 +24,14 @@ from typing import Any, Optional
 import yaml
 
 from gaitlab import config as config_module
-from gaitlab.config import Config, override_key
+from gaitlab.config import override_key
 from gaitlab.errors import ConfigError
+from gaitlab.schema import Config
 
 STUDY_KEYS = ("description", "overrides", "seeds", "variants")
 VARIANT_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")  # becomes part of a folder name
-# Keys the sweep sets itself; an override of them would be silently replaced.
-SWEEP_KEYS = {"train.seed": "choose seeds with seeds=N", "run.name": "runs are named <variant>-seed<k>"}
+# Keys a study sets itself; an override of them would be silently replaced.
+SET_BY_STUDY = {"train.seed": "choose seeds with seeds=N", "run.name": "runs are named <variant>-seed<k>"}
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class Job:
 
 @dataclass(frozen=True)
 class Request:
-    """A `gaitlab sweep` command line, split into the study, overrides and sweep-level arguments."""
+    """A `gaitlab sweep` command line, split into the study, overrides and study-level arguments."""
 
     study: str  # KIND=NAME
     overrides: tuple[str, ...] = ()
@@ -97,20 +98,20 @@ def parse_request(args: list[str] | tuple[str, ...]) -> Request:
     if not args:
         raise ConfigError(f"name a study as KIND=NAME; available: {', '.join(available_studies())}")
     study, *rest = args
-    sweep_level = {"seeds": [], "resume": [], "run.root": [], "reuse": []}
+    study_level = {"seeds": [], "resume": [], "run.root": [], "reuse": []}
     overrides = []
     for arg in rest:
         key, _, value = arg.partition("=")
-        if key in sweep_level:
-            sweep_level[key].append(value)
+        if key in study_level:
+            study_level[key].append(value)
         else:
             overrides.append(arg)
-    for key, values in sweep_level.items():
+    for key, values in study_level.items():
         if len(values) > 1 and key != "reuse":
             raise ConfigError(f"{key}= given more than once")
-    seeds = _positive_int("seeds", sweep_level["seeds"][0]) if sweep_level["seeds"] else None
-    resume, root = (Path(sweep_level[key][0]) if sweep_level[key] else None for key in ("resume", "run.root"))
-    return Request(study, tuple(overrides), seeds, resume, root, tuple(Path(path) for path in sweep_level["reuse"]))
+    seeds = _positive_int("seeds", study_level["seeds"][0]) if study_level["seeds"] else None
+    resume, root = (Path(study_level[key][0]) if study_level[key] else None for key in ("resume", "run.root"))
+    return Request(study, tuple(overrides), seeds, resume, root, tuple(Path(path) for path in study_level["reuse"]))
 
 
 def load_study(spec: str) -> Study:
@@ -134,7 +135,7 @@ def expand(study: Study, overrides: tuple[str, ...] = (), seeds: Optional[int] =
     """Seeds x variants -> jobs; `overrides` (the command line's) apply to every job, after the study's.
 
     Raises:
-        ConfigError: an override of a key that the study varies or that the sweep sets itself.
+        ConfigError: an override of a key that the study varies or that the study sets itself.
     """
     _check_overrides(study, overrides)
     chosen_seeds = tuple(range(seeds)) if seeds is not None else study.seeds
@@ -206,8 +207,8 @@ def _check_overrides(study: Study, overrides: tuple[str, ...]) -> None:
         if key in varied:
             raise ConfigError(f"{override}: study {study.spec} varies {key} itself; "
                               f"pick another study or train the run alone with gaitlab train")
-        if key in SWEEP_KEYS:
-            raise ConfigError(f"{override}: the sweep sets {key} itself ({SWEEP_KEYS[key]})")
+        if key in SET_BY_STUDY:
+            raise ConfigError(f"{override}: the study sets {key} itself ({SET_BY_STUDY[key]})")
 
 
 def _positive_int(key: str, value: str) -> int:

@@ -15,10 +15,10 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from gaitlab import criteria, reference
-from gaitlab.config import Config
 from gaitlab.figures import save_figure
 from gaitlab.criteria import COMPARED_METRICS, SINGLE_STYLE_TOLERANCE, goals, single_style_comparison
 from gaitlab.runs import write_atomic
+from gaitlab.schema import Config
 
 GRID_COMMAND_MARKERS = ("o", "s", "^", "D", "v")
 # The grid.csv columns the style map reads (a grid written by an older gaitlab may lack others).

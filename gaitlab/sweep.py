@@ -1,8 +1,8 @@
-"""`gaitlab sweep`: a study's folder, its jobs run through a launcher, and summary.csv.
+"""`gaitlab sweep`: a study's folder, its jobs run through a launcher, and jobs.csv.
 
 A study folder runs/<kind>-<name>-<timestamp>/ holds study.yaml (the expanded jobs), one run
-folder per job (the layout of `gaitlab train`) and summary.csv. The layout, the summary's columns
-and the launchers are described in docs/studies.md.
+folder per job (the layout of `gaitlab train`) and jobs.csv (each job's state and final means).
+The layout, the table's columns and the launchers are described in docs/studies.md.
 """
 
 from __future__ import annotations
@@ -22,17 +22,19 @@ import pandas as pd
 import yaml
 
 from gaitlab import config as config_module
-from gaitlab.config import Config, override_key
+from gaitlab.config import override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions, launch
 from gaitlab.progress import RECENT_EPISODES
 from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line,
                           folder_written_beside, open_run, read_csv, read_history, read_status, write_atomic)
+from gaitlab.schema import Config
 from gaitlab.studies import Job, Request, Study, compose_jobs, expand, load_study, parse_request
 
-SUMMARY_FILE = "summary.csv"
+JOBS_FILE = "jobs.csv"
+LEGACY_JOBS_FILE = "summary.csv"  # the name before gaitlab plot's summary.csv took it
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
-STUDY_SUMMARY_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
+JOB_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
 # Training samples/s by (sim, ppo) option: stage (5) of `gaitlab bench sim=S ppo=P` on an idle 2-core
 # machine (docs/performance.md). Other pairs count at their sim's ppo=paper rate, else sim=paper's.
 MEASURED_SAMPLES_PER_SECOND = {("paper", "paper"): 581.0, ("fast", "paper"): 1267.0, ("fast", "stable"): 1766.0}
@@ -129,8 +131,8 @@ def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = Launch
 
     Raises:
         ConfigError: bad input, before anything is created.
-        Interrupted: Ctrl-C; the summary so far is written, and resume= continues the study.
-        RunFailed: some runs did not complete; the others ran, and the summary says which.
+        Interrupted: Ctrl-C; jobs.csv so far is written, and resume= continues the study.
+        RunFailed: some runs did not complete; the others ran, and jobs.csv says which.
     """
     study_plan = plan(args, options)
     options.check_cluster()
@@ -140,20 +142,20 @@ def run_study(args: list[str] | tuple[str, ...], options: LaunchOptions = Launch
 
     def record(job: Job, error: Optional[str]) -> None:
         errors[job.name] = error
-        write_summary(folder, study_plan, errors)
+        write_jobs_table(folder, study_plan, errors)
 
     again = _resume_command(args, folder, options)
     try:
         with _sigterm_as_interrupt():
             launch(options, folder, study_plan.jobs, record)
     except (Interrupted, KeyboardInterrupt):
-        write_summary(folder, study_plan, errors)
-        raise Interrupted(f"study interrupted; summary so far in {folder / SUMMARY_FILE}; continue with: {again}") from None
-    summary = write_summary(folder, study_plan, errors)
-    unfinished = summary[summary.state != COMPLETED]
+        write_jobs_table(folder, study_plan, errors)
+        raise Interrupted(f"study interrupted; jobs so far in {folder / JOBS_FILE}; continue with: {again}") from None
+    table = write_jobs_table(folder, study_plan, errors)
+    unfinished = table[table.state != COMPLETED]
     if len(unfinished):
-        raise RunFailed(f"{len(unfinished)} of {len(summary)} runs did not complete ({', '.join(unfinished.run)}); "
-                        f"see {folder / SUMMARY_FILE}; retry them with: {again}")
+        raise RunFailed(f"{len(unfinished)} of {len(table)} runs did not complete ({', '.join(unfinished.run)}); "
+                        f"see {folder / JOBS_FILE}; retry them with: {again}")
     return folder
 
 
@@ -181,13 +183,16 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
     return "\n".join(lines)
 
 
-def write_summary(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
-    """summary.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
-    rows = [_summary_row(Path(folder) / job.name, job, _budget(study_plan.configs[job.name]), errors.get(job.name))
+def write_jobs_table(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
+    """jobs.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
+    rows = [_job_row(Path(folder) / job.name, job, _budget(study_plan.configs[job.name]), errors.get(job.name))
             for job in study_plan.jobs]
-    summary = pd.DataFrame(rows, columns=STUDY_SUMMARY_COLUMNS)
-    write_atomic(Path(folder) / SUMMARY_FILE, summary.to_csv(index=False))
-    return summary
+    table = pd.DataFrame(rows, columns=JOB_COLUMNS)
+    write_atomic(Path(folder) / JOBS_FILE, table.to_csv(index=False))
+    legacy = Path(folder) / LEGACY_JOBS_FILE  # a study begun before the rename: its table now lives in jobs.csv
+    if legacy.is_file() and legacy.read_text().split("\n", 1)[0] == ",".join(JOB_COLUMNS):
+        legacy.unlink()
+    return table
 
 
 def read_jobs(folder: Path) -> list[Job]:
@@ -232,7 +237,7 @@ def _check_same_jobs(folder: Path, jobs: list[Job]) -> None:
                              f"(its study.yaml holds the jobs)")
 
 
-def _summary_row(root: Path, job: Job, budget: int, error: Optional[str]) -> dict[str, Any]:
+def _job_row(root: Path, job: Job, budget: int, error: Optional[str]) -> dict[str, Any]:
     run = RunPaths(root)
     status = read_status(run)
     state = status.get("state") or ("failed" if error else "not started")
@@ -287,7 +292,7 @@ def _resume_command(args: list[str] | tuple[str, ...], folder: Path, options: La
 
 @contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM stops the sweep as Ctrl-C does (a scheduler's or `kill`'s polite stop)."""
+    """SIGTERM stops the study as Ctrl-C does (a scheduler's or `kill`'s polite stop)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return

@@ -21,7 +21,7 @@ import gaitlab
 from gaitlab import config as config_module
 from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, PeriodicEvaluation, StatusUpdater, StopFlag,
                                StopOnSignal, StyleCurriculum, TorchSettings, best_timesteps)
-from gaitlab.config import Config, override_key
+from gaitlab.config import override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
 # HalvingRate and KLAdaptiveRate also for the checkpoints that pickled them as gaitlab.train.* (gaitlab.schedules).
@@ -30,6 +30,7 @@ from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
                           append_history, checkpoint_timesteps, checkpoints, command_line, evaluated_checkpoints, being_trained, create_run_folder,
                           new_run_name, open_run, read_csv, read_status, truncate_csv, write_atomic, write_status)
+from gaitlab.schema import Config
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
                    "return", "terminated", "truncated", "termination"]

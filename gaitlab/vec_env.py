@@ -15,9 +15,10 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from gaitlab.config import Config, default_threads
+from gaitlab.config import default_threads
 from gaitlab.envs.cassie import CassieSineEnv, finish_steps
 from gaitlab.envs.robot import build_model
+from gaitlab.schema import Config
 
 
 class ThreadedVecEnv(VecEnv):

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import conditioning, config, metrics, render, reward
+from gaitlab import conditioning, config, metrics, render, reward, schema
 from gaitlab.cli import app
 from gaitlab.config import compose, load, save
 from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
@@ -36,20 +36,20 @@ def test_the_default_ranges_hold_the_papers_styles_and_commands():
     cfg = compose(RANGED)
     for option in ("paper", "clearance_0.20", "double_support_0.3", "period_0.72"):
         style = compose([f"style={option}"]).style
-        for key in config.STYLE_KEYS:
-            low, high = config.bounds(getattr(cfg.style, key))
+        for key in schema.STYLE_KEYS:
+            low, high = schema.bounds(getattr(cfg.style, key))
             assert low < getattr(style, key) < high, (option, key)
     for option in ("forward", "lateral", "diagonal_back"):
         command = compose([f"command={option}"]).command
-        for key in config.COMMAND_KEYS:
-            low, high = config.bounds(getattr(cfg.command, key))
+        for key in schema.COMMAND_KEYS:
+            low, high = schema.bounds(getattr(cfg.command, key))
             assert low < getattr(command, key) < high, (option, key)
 
 
 def test_the_observed_style_maps_the_default_range_to_unit_range():
     style = compose(["style=range"]).style
-    ends = np.array([config.bounds(getattr(style, key)) for key in config.STYLE_KEYS]).T  # [lows, highs]
-    low, high = (dataclasses.replace(style, **dict(zip(config.STYLE_KEYS, end))) for end in ends)
+    ends = np.array([schema.bounds(getattr(style, key)) for key in schema.STYLE_KEYS]).T  # [lows, highs]
+    low, high = (dataclasses.replace(style, **dict(zip(schema.STYLE_KEYS, end))) for end in ends)
     np.testing.assert_allclose(conditioning.style_observation(low), -1.0)
     np.testing.assert_allclose(conditioning.style_observation(high), 1.0)
 
@@ -75,8 +75,8 @@ def test_each_episode_draws_its_style_and_command_within_the_ranges_and_observes
     for seed in range(8):
         obs, _ = ranged_env.reset(seed=seed)
         style, command = ranged_env.style, ranged_env.command
-        for key in config.STYLE_KEYS:
-            low, high = config.bounds(getattr(cfg.style, key))
+        for key in schema.STYLE_KEYS:
+            low, high = schema.bounds(getattr(cfg.style, key))
             assert low <= getattr(style, key) <= high
         assert cfg.command.vx[0] <= command[0] <= cfg.command.vx[1]
         assert cfg.command.vy[0] <= command[1] <= cfg.command.vy[1]
@@ -193,7 +193,7 @@ def test_points_off_the_grid_are_drawn_inside_the_ranges_the_same_for_a_seed():
     assert {p["style.period"] for p in points} == {0.8}  # a fixed key draws nothing
     for key in ("style.clearance", "style.double_support_ratio", "command.vx", "command.vy"):
         group, name = key.split(".")
-        low, high = config.bounds(getattr(getattr(cfg, group), name))
+        low, high = schema.bounds(getattr(getattr(cfg, group), name))
         values = [p[key] for p in points]
         assert low <= min(values) and max(values) <= high and max(values) - min(values) > 0.8 * (high - low), key
 

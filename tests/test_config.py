@@ -2,8 +2,9 @@
 
 import pytest
 
-from gaitlab.config import GROUPS, compose, from_container, group_options, load, save, to_container
+from gaitlab.config import compose, from_container, group_options, load, save, to_container
 from gaitlab.errors import ConfigError
+from gaitlab.schema import GROUPS
 
 
 def test_the_defaults_are_the_papers_task_with_gaitlabs_recipe():

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from gaitlab import metrics, reference
-from gaitlab.config import StyleConfig
+from gaitlab.schema import StyleConfig
 
 PAPER = StyleConfig(name="paper", clearance=0.12, double_support_ratio=0.2, period=0.84)
 DT = 0.03  # s per control step

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitlab import reference
-from gaitlab.config import StyleConfig
+from gaitlab.schema import StyleConfig
 
 PAPER = StyleConfig(name="paper", clearance=0.12, double_support_ratio=0.2, period=0.84)
 

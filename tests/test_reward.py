@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from gaitlab import reward
-from gaitlab.config import AblationConfig, compose
+from gaitlab.config import compose
 from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.schema import AblationConfig
 
 NONE = AblationConfig(name="none", imitation_weight=0.5, performance_weight=0.5, normalize_imitation=True)
 

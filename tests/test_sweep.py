@@ -200,9 +200,9 @@ def test_a_failed_run_is_recorded_and_the_others_run(tmp_path, fake):
     folder = _study_folder(tmp_path)
     assert folder.name.startswith("ablation-normalization-")
     assert [job.name for job in sweep.read_jobs(folder)] == RUN_NAMES
-    summary = pd.read_csv(folder / "summary.csv").set_index("run")
+    summary = pd.read_csv(folder / "jobs.csv").set_index("run")
     assert list(summary.index) == RUN_NAMES
-    assert list(summary.columns) == sweep.STUDY_SUMMARY_COLUMNS[1:]
+    assert list(summary.columns) == sweep.JOB_COLUMNS[1:]
     done = summary.loc["unnormalized-seed1"]
     assert (done.variant, done.seed, done.state, done.samples) == ("unnormalized", 1, "completed", 2048)
     assert (done.survival_steps, done.imitation_nominal, done.performance, done.wall_s) == (50, 0.5, 0.25, 12.3)
@@ -217,16 +217,18 @@ def test_resume_skips_completed_runs_and_resumes_the_others(tmp_path, fake):
         sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     folder = _study_folder(tmp_path)
     runs.write_status(runs.RunPaths(folder / "unnormalized-seed0"), runs.INTERRUPTED, timesteps=512)
+    (folder / "jobs.csv").rename(folder / "summary.csv")  # a study begun before jobs.csv had its name
     plan = sweep.dry_run([*TINY_STUDY, f"resume={folder}"])
     assert "train.seed=0  [1,536 samples to train]" in plan and "cost: 3,584 samples" in plan
     training = fake()
     assert sweep.run_study([*TINY_STUDY, f"resume={folder}"], LOCAL) == folder
     assert training.trained == ["none-seed1"]  # it failed before making its folder
     assert training.resumed == ["unnormalized-seed0"]
-    assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
+    assert set(pd.read_csv(folder / "jobs.csv").state) == {"completed"}
+    assert not (folder / "summary.csv").exists()  # its table moved to jobs.csv, not left as a stale copy
 
 
-def test_an_interruption_stops_the_study_with_a_summary_and_the_way_to_continue(tmp_path, fake, monkeypatch):
+def test_an_interruption_stops_the_study_with_its_jobs_table_and_the_way_to_continue(tmp_path, fake, monkeypatch):
     training = fake()
 
     def interrupted_second(cfg):
@@ -238,7 +240,7 @@ def test_an_interruption_stops_the_study_with_a_summary_and_the_way_to_continue(
     with pytest.raises(Interrupted, match="study interrupted; .*continue with: gaitlab sweep .* resume="):
         sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LOCAL)
     assert training.trained == RUN_NAMES[:1]
-    summary = pd.read_csv(_study_folder(tmp_path) / "summary.csv")
+    summary = pd.read_csv(_study_folder(tmp_path) / "jobs.csv")
     assert list(summary.state) == ["completed", "not started", "not started", "not started"]
 
 
@@ -281,7 +283,7 @@ def test_cli_reports_an_unknown_study_in_one_line_and_lists_studies_in_help():
 
 
 def _check_complete_study(folder: Path, names: list[str]) -> None:
-    summary = pd.read_csv(folder / "summary.csv")
+    summary = pd.read_csv(folder / "jobs.csv")
     assert list(summary.run) == names
     assert (summary.state == "completed").all() and (summary.samples >= 2048).all()
     assert summary[["survival_steps", "imitation_nominal", "performance", "wall_s"]].notna().all().all()
@@ -329,7 +331,7 @@ def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path
     assert training.trained == ["unnormalized-seed0"]
     assert (folder / "none-seed0" / "model.zip").read_bytes() == (source / "model.zip").read_bytes()
     assert runs.read_history(runs.RunPaths(folder / "none-seed0"))[-1]["imported_from"] == str(source.resolve())
-    assert set(pd.read_csv(folder / "summary.csv").state) == {"completed"}
+    assert set(pd.read_csv(folder / "jobs.csv").state) == {"completed"}
     with pytest.raises(ConfigError, match="fewer than the study's train.total_timesteps=4096"):
         sweep.plan([*study, "train.total_timesteps=4096", f"reuse={source}"], LOCAL)
 
@@ -342,7 +344,7 @@ def test_the_summary_of_a_run_that_trained_past_the_studys_budget_stops_at_the_b
     folder = sweep.run_study([*study, f"reuse={trained_run}", f"run.root={tmp_path}"], LOCAL)
     episodes = pd.read_csv(trained_run / "episodes.csv")
     within = episodes[episodes.timesteps <= 1024].tail(64)
-    row = pd.read_csv(folder / "summary.csv").set_index("run").loc["none-seed0"]
+    row = pd.read_csv(folder / "jobs.csv").set_index("run").loc["none-seed0"]
     assert row.samples == 2048
     assert row.survival_steps == pytest.approx(within.survival_steps.mean())
     assert row.survival_steps != pytest.approx(episodes.tail(64).survival_steps.mean())
@@ -374,6 +376,6 @@ def test_a_study_whose_run_was_stopped_at_its_budget_before_completing_finishes_
     stopped.model.unlink()  # Ctrl-C after the last sample, before the run was marked completed
     runs.write_status(stopped, runs.INTERRUPTED, timesteps=512, signal="SIGINT")
     assert sweep.run_study([*study, f"resume={folder}"], LOCAL) == folder
-    summary = pd.read_csv(folder / "summary.csv")
+    summary = pd.read_csv(folder / "jobs.csv")
     assert list(summary.run) == RUN_NAMES[:2] and (summary.state == "completed").all()
     assert stopped.model.is_file() and runs.read_status(stopped)["timesteps"] == 512

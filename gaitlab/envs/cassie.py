@@ -12,9 +12,10 @@ import mujoco
 import numpy as np
 
 from gaitlab import conditioning, reference, reward
-from gaitlab.config import STYLE_KEYS, Config, StyleConfig, compose, is_range
+from gaitlab.config import compose
 from gaitlab.errors import GaitlabError, first_line
 from gaitlab.envs.robot import INSTABILITY_WARNINGS, CassieLayout, build_model, instability_count
+from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
 
 OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
 ACTION_SIZE = 10

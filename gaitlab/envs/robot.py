@@ -8,9 +8,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from gaitlab.config import RobotConfig, SimConfig
 from gaitlab.envs import constants
 from gaitlab.errors import ConfigError, ModelLoadError
+from gaitlab.schema import RobotConfig, SimConfig
 
 INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4,
                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}

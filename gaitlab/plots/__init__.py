@@ -17,7 +17,6 @@ import pandas as pd
 
 from gaitlab import config as config_module
 from gaitlab import style_map
-from gaitlab.config import Config, ranged
 from gaitlab.figures import save_figure
 from gaitlab.plots.comparisons import (Comparison, comparison_labels, comparisons, curves_by_legend, distinct_styles,
                                        foot_heights_title, learning_title, legend_label)
@@ -28,6 +27,7 @@ from gaitlab.plots.loading import RunData, find_runs, load_run, plot_sets
 from gaitlab.plots.summary import STYLE_SUMMARY_COLUMNS, relative_name, summary_markdown, summary_table
 from gaitlab.errors import RunFolderError
 from gaitlab.runs import EVAL_CONFIG, write_atomic
+from gaitlab.schema import Config, ranged
 
 # The figures, the grouping and the tables, for a notebook: `from gaitlab import plots`.
 __all__ = ["Comparison", "RunData", "STYLE_SUMMARY_COLUMNS", "comparison_labels", "comparisons", "curves_by_legend",

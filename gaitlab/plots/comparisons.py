@@ -8,9 +8,9 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import pandas as pd
 
 from gaitlab import config as config_module
-from gaitlab.config import GROUPS, Config, StyleConfig, ranged
 from gaitlab.plots.episodes import longest_episode
 from gaitlab.plots.loading import SHIPPED, RunData
+from gaitlab.schema import GROUPS, Config, StyleConfig, ranged
 
 @dataclass
 class Comparison:

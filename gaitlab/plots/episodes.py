@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from gaitlab import metrics, reference
-from gaitlab.config import StyleConfig
 from gaitlab.plots.curves import default_colors
+from gaitlab.schema import StyleConfig
 
 LEFT, RIGHT = "tab:blue", "tab:red"  # the feet's colors
 

@@ -13,10 +13,10 @@ import pandas as pd
 
 from gaitlab import config as config_module
 from gaitlab import style_map
-from gaitlab.config import Config
 from gaitlab.errors import GaitlabError
 from gaitlab.plots.curves import EVALUATION_PANELS, LEARNING_CURVES, PROGRESS_SAMPLES
 from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status
+from gaitlab.schema import Config
 
 SHIPPED = "policy"  # the state of a folder with a model but no run status: a shipped policy
 
