@@ -1,4 +1,5 @@
-"""The commands that README.md and `gaitlab train --help` show run as written: their config parses.
+"""The commands that README.md, the user guides in docs/ and `gaitlab train --help` show run as written:
+their config parses.
 
 Trainings are not started (each would take an hour): every `gaitlab train` line composes its
 config (a branch from a checkpoint, against a saved recipe config), every `gaitlab sweep` line
@@ -10,6 +11,7 @@ import shlex
 from pathlib import Path
 
 import pytest
+import typer
 from typer.testing import CliRunner
 
 from gaitlab import config
@@ -21,21 +23,47 @@ ANY_STYLE = ROOT / "assets" / "policies" / "any-style"
 
 
 def _commands(text: str) -> list[list[str]]:
-    """The `gaitlab ...` commands of indented code lines, without their trailing comments."""
-    commands = []
+    """The `gaitlab ...` commands of code (indented lines and fenced blocks), without their trailing
+    comments, a line ending in a backslash joined with the next."""
+    commands, fenced, pending = [], False, ""
     for line in text.splitlines():
-        code = line.strip()
-        if line.startswith("    ") and code.startswith("gaitlab "):
-            commands.append(shlex.split(code.split("  #", 1)[0]))
+        if line.strip().startswith("```"):
+            fenced = not fenced
+            continue
+        code = pending + line.strip()
+        pending = ""
+        if code.endswith("\\") and (fenced or line.startswith("    ")):
+            pending = code[:-1] + " "
+            continue
+        placeholder = any(mark in code for mark in ("$", "<", "[--", " [KEY"))  # a usage pattern, not a command
+        if (fenced or line.startswith("    ")) and code.startswith("gaitlab ") and not placeholder:
+            commands.append(shlex.split(code.split("  #", 1)[0].split(" # ", 1)[0]))
     return commands
 
 
 README = _commands((ROOT / "README.md").read_text())
+GUIDES = [command for guide in sorted((ROOT / "docs").glob("*.md")) for command in _commands(guide.read_text())]
 TRAIN_HELP = _commands(CliRunner().invoke(app, ["train", "--help"], terminal_width=200).stdout.replace("\n  ", "\n    "))
 
 
+def _arguments(verb: str, words: list[str]) -> list[str]:
+    """`words` without the command's options and their values (`--launcher local`, `--dry-run`)."""
+    flags = {name for param in typer.main.get_command(app).commands[verb].params
+             if getattr(param, "is_flag", False) for name in param.opts}
+    arguments, skip = [], False
+    for word in words:
+        if skip:
+            skip = False
+        elif word.startswith("--"):
+            skip = "=" not in word and word not in flags
+        else:
+            arguments.append(word)
+    return arguments
+
+
 def _check(command: list[str]) -> None:
-    verb, args = command[1], [arg for arg in command[2:] if not arg.startswith("--")]
+    verb = command[1]
+    args = _arguments(verb, command[2:])
     if verb == "train":
         resume = [arg for arg in args if arg.startswith("resume=")]
         rest = [arg for arg in args if not arg.startswith("resume=")]
@@ -52,13 +80,13 @@ def _check(command: list[str]) -> None:
         config.load(ROOT / run / "config.yaml", [arg for arg in args[1:] if "=" in arg], allow_groups=True)
 
 
-@pytest.mark.parametrize("command", README + TRAIN_HELP, ids=" ".join)
+@pytest.mark.parametrize("command", README + GUIDES + TRAIN_HELP, ids=" ".join)
 def test_each_documented_command_parses_as_written(command):
     _check(command)
 
 
 def test_the_documented_options_exist():
-    for command in README:
+    for command in README + GUIDES:
         options = [arg.split("=")[0] for arg in command if arg.startswith("--")]
         if options:
             helped = CliRunner().invoke(app, [command[1], "--help"], terminal_width=200).stdout
