@@ -30,7 +30,7 @@ from gaitlab.progress import Progress
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
                           append_history, checkpoint_timesteps, checkpoints, command_line, evaluated_checkpoints, being_trained, create_run_folder,
                           new_run_name, open_run, read_csv, read_status, truncate_csv, write_atomic, write_status)
-from gaitlab.schema import Config
+from gaitlab.schema import GROUPS, Config
 
 EPISODE_COLUMNS = ["timesteps", "wall_s", "survival_steps", "imitation_nominal", "imitation", "performance",
                    "return", "terminated", "truncated", "termination"]
@@ -376,7 +376,7 @@ def _save_checkpoint(run: RunPaths, model: PPO, clock: Clock) -> None:
 
 def _check_resume_groups(run: RunPaths, overrides) -> None:
     """A resume keeps the run's config groups; changing one (style=...) is a branch."""
-    groups = [o for o in overrides if override_key(o) in config_module.GROUPS]
+    groups = [o for o in overrides if override_key(o) in GROUPS]
     if groups:
         raise ConfigError(f"{groups[0]}: a resume continues the same experiment and keeps its config groups; "
                           f"to change one, branch a new run: {_branch_command(run, overrides)}")

@@ -9,6 +9,7 @@ import pytest
 from gaitlab import config as config_module
 from gaitlab import policies
 from gaitlab.evaluate import evaluate
+from gaitlab.schema import ranged
 
 SHIPPED = sorted(path.parent for path in (Path(__file__).resolve().parents[1] / "assets" / "policies").glob("*/model.zip"))
 STEPS = 167  # 5 s: about 3.6 periods of 0.84 s after the metrics' 2 s warm-up
@@ -24,7 +25,7 @@ def test_paper_forward_is_shipped():
 @pytest.mark.parametrize("policy", SHIPPED, ids=[policy.name for policy in SHIPPED])
 def test_a_shipped_policy_walks_for_five_seconds_in_its_style_at_its_command(policy, tmp_path):
     cfg = config_module.load(policy / "config.yaml")
-    point = list(PAPER_POINT) if config_module.ranged(cfg.style) or config_module.ranged(cfg.command) else []
+    point = list(PAPER_POINT) if ranged(cfg.style) or ranged(cfg.command) else []
     result = evaluate(policy, episodes=2, overrides=[f"task.episode_steps={STEPS}", *point], out=tmp_path)["mean"]
     assert result["survival_steps"] == STEPS  # no fall and no tracking termination
     assert result["period_velocity_error"] < 0.1
