@@ -11,10 +11,7 @@ defaults:
 
 task:
   episode_steps: 600           # truncation, control steps (18 s at 0.03 s)
-  min_pelvis_height: 0.6       # m, termination (eq. 8)
-  max_pelvis_height: 1.2       # m, termination (eq. 8)
   tracking_radius: 0.6         # m, plus |v_c|: allowed distance to the commanded path (eq. 9)
-  nominal_pelvis_height: 1.03  # m, z_t of the commanded path (authors' code)
   truncate_target: false       # true: the authors' integer-truncated target (a bug that loosens eq. 9)
   penalize_vertical_velocity: false  # true: the authors' code adds v_z^2 to the velocity error (eq. 5)
   resample_every: null         # control steps between new draws of a ranged style/command; null = once per episode

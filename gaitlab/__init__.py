@@ -1,6 +1,6 @@
 """gaitlab: learn bipedal gaits with custom styles from sine-wave foot-height references.
 
-Importing gaitlab registers the Gymnasium environment ``gaitlab/CassieSine-v0``.
+Importing gaitlab registers the Gymnasium environment ``gaitlab/SineGait-v0``.
 """
 
 from __future__ import annotations
@@ -13,22 +13,22 @@ import gymnasium
 if TYPE_CHECKING:
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.biped import SineGaitEnv
     from gaitlab.schema import Config
     from gaitlab.vec_env import ThreadedVecEnv
 
 __version__ = "0.1.0"
-ENV_ID = "gaitlab/CassieSine-v0"
+ENV_ID = "gaitlab/SineGait-v0"
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="gaitlab.envs.cassie:CassieSineEnv")
+    gymnasium.register(id=ENV_ID, entry_point="gaitlab.envs.biped:SineGaitEnv")
 
 
-def make_env(cfg: "Config", render_mode: str | None = None) -> "CassieSineEnv":
+def make_env(cfg: "Config", render_mode: str | None = None) -> "SineGaitEnv":
     """The Gymnasium environment for a composed config."""
-    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.biped import SineGaitEnv
 
-    return CassieSineEnv(cfg, render_mode=render_mode)
+    return SineGaitEnv(cfg, render_mode=render_mode)
 
 
 def load_policy(path: str | Path, device: str = "cpu") -> "ActorCriticPolicy":

@@ -18,8 +18,8 @@ import numpy as np
 import torch
 
 from gaitlab.config import default_threads
-from gaitlab.envs.cassie import CassieSineEnv
-from gaitlab.envs.robot import CassieLayout, build_model
+from gaitlab.envs.biped import SineGaitEnv
+from gaitlab.envs.robot import RobotLayout, build_model
 from gaitlab.schema import Config
 from gaitlab.vec_env import ThreadedVecEnv
 
@@ -70,7 +70,7 @@ def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5, physics_only: 
     workload = _Workload.record(cfg, model, n_envs, seconds)
     stages: dict[str, Callable[[], float]] = {
         "ceiling": _ceiling(cfg, model, workload, threads),
-        "vec_env": _vec_env_rate(ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads),
+        "vec_env": _vec_env_rate(ThreadedVecEnv([SineGaitEnv(cfg, model=model) for _ in range(n_envs)], threads),
                                  workload),
     }
     if not physics_only:
@@ -119,7 +119,7 @@ class _Workload:
     @classmethod
     def record(cls, cfg: Config, model: mujoco.MjModel, n_envs: int, seconds: float) -> "_Workload":
         """Steps the envs one by one for about `seconds`, keeping their states."""
-        envs = [CassieSineEnv(cfg, model=model) for _ in range(n_envs)]
+        envs = [SineGaitEnv(cfg, model=model) for _ in range(n_envs)]
         rng = np.random.default_rng(SEED)
         for i, env in enumerate(envs):
             env.reset(seed=SEED + i)
@@ -149,8 +149,8 @@ def _timed(step: Callable[[int], None], steps: int, n_envs: int) -> float:
 def _ceiling(cfg: Config, model: mujoco.MjModel, workload: _Workload, threads: int) -> Callable[[], float]:
     """Bare MjData copies, one mj_step(nstep=substeps) each per control step, split over the threads,
     each step starting from the state an env was in with that env's PD targets."""
-    layout = CassieLayout.of(model)
-    nominal = np.tile(cfg.robot.nominal_targets, 2)
+    layout = RobotLayout.of(model, cfg.robot)
+    nominal = np.asarray(cfg.robot.nominal_targets)
     limit = cfg.robot.action_limit
     steps, n_envs = workload.actions.shape[:2]
     datas = [mujoco.MjData(model) for _ in range(n_envs)]
@@ -201,8 +201,8 @@ class _EnvFactory:
     def __init__(self, cfg: Config):
         self.cfg = cfg
 
-    def __call__(self) -> CassieSineEnv:
-        return CassieSineEnv(self.cfg)
+    def __call__(self) -> SineGaitEnv:
+        return SineGaitEnv(self.cfg)
 
 
 def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
@@ -213,7 +213,7 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
     from gaitlab.callbacks import TorchSettings
     from gaitlab.train import build_ppo
 
-    venv = ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
+    venv = ThreadedVecEnv([SineGaitEnv(cfg, model=model) for _ in range(n_envs)], threads)
     ppo = build_ppo(cfg, venv)
     ppo.set_logger(Logger(folder=None, output_formats=[]))
     torch_settings = TorchSettings(cfg)

@@ -209,7 +209,7 @@ class PeriodicEvaluation(BaseCallback):
         history = read_csv(run.eval_csv) if run.eval_csv.is_file() else pd.DataFrame()
         self.log = CsvLog(run.eval_csv, EVAL_COLUMNS)
         self.last = int(history["timesteps"].iloc[-1]) if len(history) else -1
-        self.streak = _trailing_true(criteria.evaluations_in_style(history, cfg.style)) if len(history) else 0
+        self.streak = _trailing_true(criteria.evaluations_in_style(history, cfg.style, cfg.robot.leg_scale)) if len(history) else 0
         self.ever_walked = bool(len(history)) and bool(history["walks"].astype(bool).any())
         self.best = _best_score(run.best / BEST_EVALUATION)
         self._env = None
@@ -239,7 +239,7 @@ class PeriodicEvaluation(BaseCallback):
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
         result = metrics.summarize(steps)
         walked = criteria.walks(result, self.cfg.task.episode_steps)
-        misses = criteria.off_style(result)
+        misses = criteria.off_style(result, self.cfg.robot.leg_scale)
         styled = walked and not misses
         mean = result["mean"]
         row = {"timesteps": self.num_timesteps, "wall_s": round(self.clock.now(), 3),

@@ -29,7 +29,11 @@ def _root() -> None:
 def _groups_help() -> str:
     lines = [f"{group}: {', '.join(group_options(group))}" for group in GROUPS]
     return ("Config groups and their options (pick one with GROUP=OPTION; any field with "
-            "GROUP.FIELD=VALUE, e.g. style.clearance=0.16 command.vx=0.3 train.seed=1):\n\n" + "\n\n".join(lines))
+            "GROUP.FIELD=VALUE, e.g. style.clearance=0.16 command.vx=0.3 train.seed=1):\n\n" + "\n\n".join(lines)
+            + "\n\nStyle and command options are Cassie's; on another robot they are scaled to its legs "
+            "(robot=berkeley_humanoid style=paper is the paper's style at the Berkeley Humanoid's size; "
+            "docs/robots.md). Values given as style.KEY=VALUE or command.KEY=VALUE are taken as they are, "
+            "in m, s and m/s.")
 
 
 Overrides = Annotated[

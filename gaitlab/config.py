@@ -35,7 +35,12 @@ EXPERIMENT_NEUTRAL_KEYS = (
 # config.yaml that holds the old name is read as the new.
 RENAMED_KEYS = {
     "train.stop_after_walking": ("train.stop_after_in_style", "it counts the evaluations in a row that walk in style"),
+    **{f"task.{old}_pelvis_height": (f"robot.{old}_base_height", "each robot has its own heights")
+       for old in ("min", "max", "nominal")},
 }
+# What a robot section saved before robots were data (conf/robot) lacked: it was Cassie's, with its gains
+# and targets given once per leg for both legs.
+PER_LEG_KEYS = ("kp", "kd", "nominal_targets")
 
 
 # Keys of which at most one may be set (not null): an override that sets one sets the others to null,
@@ -68,6 +73,10 @@ def group_options(group: str) -> list[str]:
 def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """Composes conf/ with Hydra overrides and returns the validated, typed config.
 
+    A style or command option (conf/style, conf/command) is Cassie's; on another robot its values are
+    scaled to that robot's legs (`scale_to_robot`). A value given as a key (``style.clearance=0.07``)
+    is taken as it is, in metres, seconds and m/s.
+
     Args:
         overrides: Hydra override strings, e.g. ``["style=clearance_0.20", "command.vx=0.3"]``.
 
@@ -82,31 +91,53 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     for override in overrides:
         _check_override(override)
     overrides = _exclusive(overrides)
+    as_given = [o for o in overrides if override_key(o).split(".")[0] in ("style", "command") and "." in override_key(o)]
     try:
         with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-            raw = hydra_compose(config_name="config", overrides=overrides)
+            raw = hydra_compose(config_name="config", overrides=[o for o in overrides if o not in as_given])
     except (HydraException, OmegaConfBaseException) as error:
         raise ConfigError(first_line(error)) from None
-    return from_container(OmegaConf.to_container(raw, resolve=True))
+    data = OmegaConf.to_container(raw, resolve=True)
+    scale_to_robot(data)
+    return from_container(data, as_given)
+
+
+# A style's clearance is a length; its period and a command's speeds go with the square root of one
+# (Froude similarity: T ~ sqrt(L/g), v ~ sqrt(g L)).
+LEG_SCALE_POWERS = {("style", "clearance"): 1.0, ("style", "period"): 0.5, ("command", "vx"): 0.5, ("command", "vy"): 0.5}
+
+
+def scale_to_robot(data: dict[str, Any]) -> None:
+    """Scales the style and command of composed `data` (Cassie's, from their options) in place to the
+    robot's `leg_scale`: its hip-pitch height over Cassie's. Cassie's (1.0) changes nothing."""
+    leg_scale = data["robot"].get("leg_scale", 1.0)
+    if leg_scale == 1.0:
+        return
+    for (section, key), power in LEG_SCALE_POWERS.items():
+        factor = leg_scale ** power
+        value = data[section][key]
+        # rounded to 0.1 mm, ms and mm/s: a config.yaml that reads as it was meant
+        data[section][key] = [round(v * factor, 4) for v in value] if isinstance(value, list) else round(value * factor, 4)
 
 
 CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts from: the one the recipe walks in
 
 
-def style_option(name: str) -> StyleConfig:
-    """The style of the option conf/style/<name>.yaml."""
-    return dataclasses.replace(_style_option(name))
+def style_option(name: str, leg_scale: float = 1.0) -> StyleConfig:
+    """The style of the option conf/style/<name>.yaml, scaled to a robot's `leg_scale` (`scale_to_robot`)."""
+    return dataclasses.replace(_style_option(name, leg_scale))
 
 
 @functools.lru_cache(maxsize=None)
-def _style_option(name: str) -> StyleConfig:
-    return compose([f"style={name}"]).style
+def _style_option(name: str, leg_scale: float) -> StyleConfig:
+    return compose([f"style={name}", f"robot.leg_scale={leg_scale!r}"]).style
 
 
 def curriculum_moves_nothing(cfg: Config) -> bool:
     """Whether `ppo.style_curriculum` changes nothing for `cfg`: every fixed style value is already the
-    curriculum's first style's (the paper's style, or a range that each episode draws from)."""
-    first = _style_option(CURRICULUM_FIRST_STYLE)
+    curriculum's first style's (the paper's style at the robot's scale, or a range that each episode
+    draws from)."""
+    first = _style_option(CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
     return all(is_range(getattr(cfg.style, key)) or getattr(cfg.style, key) == getattr(first, key) for key in STYLE_KEYS)
 
 
@@ -149,8 +180,16 @@ def from_container(
 
 
 def _renamed(data: dict[str, Any]) -> dict[str, Any]:
-    """`data` with each of RENAMED_KEYS under its new name (a config.yaml saved before the rename)."""
+    """`data` with each of RENAMED_KEYS under its new name and a robot section from before robots were
+    data filled in (a config.yaml saved before the change)."""
     data = copy.deepcopy(data)
+    robot = data.get("robot")
+    if isinstance(robot, dict) and "motors" not in robot:
+        cassie = OmegaConf.to_container(OmegaConf.load(config_dir() / "robot" / "cassie.yaml"))
+        for key in PER_LEG_KEYS:
+            if isinstance(robot.get(key), list) and len(robot[key]) == len(cassie[key]) // 2:
+                robot[key] = robot[key] * 2
+        data["robot"] = {**cassie, **robot}
     for old, (new, _) in RENAMED_KEYS.items():
         (old_section, old_key), (new_section, new_key) = old.split("."), new.split(".")
         section = data.get(old_section)
@@ -264,7 +303,13 @@ def _positive_or_null(value: Any, cfg: "Config") -> bool:
 
 
 ACTIVATIONS = ("relu", "tanh", "elu")
-LEG_MOTORS_TEXT = "needs 5 numbers (hip roll, hip yaw, hip pitch, knee, foot)"
+
+def _one_per_motor(value: Any, cfg: "Config") -> bool:
+    return value is None or len(value) == len(cfg.robot.motors)
+
+
+def _a_pair(value: Any, cfg: "Config") -> bool:
+    return len(value) == 2
 
 # What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
 # a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
@@ -300,7 +345,12 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout"),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
-    *((f"robot.{key}", lambda value, cfg: len(value) == 5, LEG_MOTORS_TEXT) for key in ("kp", "kd", "nominal_targets")),
+    *((f"robot.{key}", _one_per_motor, lambda cfg: f"needs one number per motor ({len(cfg.robot.motors)}: robot.motors)")
+      for key in ("kp", "kd", "nominal_targets", "torque_limits")),
+    *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
+    ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
+    ("robot.min_base_height", lambda value, cfg: 0 <= value < cfg.robot.max_base_height, "must be >= 0 and below robot.max_base_height"),
+    ("robot.leg_scale", _positive, "must be > 0"),
     ("robot.mjcf", lambda value, cfg: value is None or Path(value).is_file(), "must be an existing MJCF file"),
 )
 

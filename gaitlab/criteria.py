@@ -26,8 +26,9 @@ SINGLE_STYLE_TOLERANCE = 0.10  # share of the fixed-style policy's value
 BETTER_WHEN = {"survival_steps": +1, "velocity_error": -1}
 LISTED_RATIOS = 5  # goals lists the mean double-support fraction per Δh/h up to this many values
 WALK_VELOCITY_ERROR = 0.1  # m/s
-# "In style": the asked clearance within this many metres and the asked period T within this share of
-# it. The period's band rules out a gait that touches down twice per reference swing (half of T).
+# "In style": the asked clearance within this many metres (on Cassie's scale: times robot.leg_scale on
+# another robot) and the asked period T within this share of it. The period's band rules out a gait
+# that touches down twice per reference swing (half of T).
 CLEARANCE_TOLERANCE = 0.02  # m
 PERIOD_TOLERANCE = 0.05  # share of T
 MEASURED_DECIMALS = 9  # a value on a band's edge is inside it, not lost to float error
@@ -42,10 +43,10 @@ def walks(result: dict[str, Any], episode_steps: int) -> bool:
             and math.isfinite(error) and error <= WALK_VELOCITY_ERROR)
 
 
-def clearance_in_style(clearance: Any, asked: Any) -> Any:
-    """Whether a measured clearance (m) is within CLEARANCE_TOLERANCE of the asked h - dh; numbers
-    or arrays (a grid's columns); an unmeasured (NaN) one is not."""
-    return _within(np.asarray(clearance, dtype=float) - asked, CLEARANCE_TOLERANCE)
+def clearance_in_style(clearance: Any, asked: Any, leg_scale: float = 1.0) -> Any:
+    """Whether a measured clearance (m) is within CLEARANCE_TOLERANCE (times the robot's `leg_scale`)
+    of the asked h - dh; numbers or arrays (a grid's columns); an unmeasured (NaN) one is not."""
+    return _within(np.asarray(clearance, dtype=float) - asked, CLEARANCE_TOLERANCE * leg_scale)
 
 
 def period_in_style(stride_period: Any, asked: Any) -> Any:
@@ -53,7 +54,7 @@ def period_in_style(stride_period: Any, asked: Any) -> Any:
     return _within(np.asarray(stride_period, dtype=float) - asked, PERIOD_TOLERANCE * np.asarray(asked, dtype=float))
 
 
-def off_style(result: dict[str, Any]) -> list[str]:
+def off_style(result: dict[str, Any], leg_scale: float = 1.0) -> list[str]:
     """What an evaluation's gait has that its asked style has not, one phrase each (none: in style).
 
     Each asked style is judged on the means of its episodes (one style for a fixed-style run; a
@@ -68,19 +69,20 @@ def off_style(result: dict[str, Any]) -> list[str]:
     misses = []
     for (clearance_target, period_target), group in asked.groupby(["clearance_target", "stride_period_target"]):
         clearance, period = metrics.mean_of(group["clearance"]), metrics.mean_of(group["stride_period"])
-        if not clearance_in_style(clearance, clearance_target):
+        if not clearance_in_style(clearance, clearance_target, leg_scale):
             misses.append(f"clearance {_shown(clearance, '.3f', ' m')} of {clearance_target:.3f}")
         if not period_in_style(period, period_target):
             misses.append(f"stride {_shown(period, '.2f', ' s')} of {period_target:.2f}")
     return misses
 
 
-def in_style(result: dict[str, Any], episode_steps: int) -> bool:
-    """Whether an evaluation walked (`walks`) in the style it asked for (`off_style` finds nothing)."""
-    return walks(result, episode_steps) and not off_style(result)
+def in_style(result: dict[str, Any], episode_steps: int, leg_scale: float = 1.0) -> bool:
+    """Whether an evaluation walked (`walks`) in the style it asked for (`off_style` finds nothing), on
+    a robot of `leg_scale` (robot.leg_scale)."""
+    return walks(result, episode_steps) and not off_style(result, leg_scale)
 
 
-def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig) -> pd.Series:
+def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig, leg_scale: float = 1.0) -> pd.Series:
     """eval.csv's `in_style` column; where an evaluation was logged before it was recorded (no column,
     or an empty cell), `in_style` of its mean clearance and stride period against a fixed `style`
     (False for a ranged one)."""
@@ -89,7 +91,7 @@ def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig) -> pd.Se
         derived = pd.Series(False, index=evaluations.index)
     else:
         derived = (evaluations["walks"].astype(bool)
-                   & clearance_in_style(evaluations["clearance"], style.clearance)
+                   & clearance_in_style(evaluations["clearance"], style.clearance, leg_scale)
                    & period_in_style(evaluations["stride_period"], style.period))
     return recorded.where(recorded.notna(), derived).astype(bool)
 

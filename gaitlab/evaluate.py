@@ -20,7 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import conditioning, metrics, policies
-from gaitlab.envs.cassie import CassieSineEnv, observation_size
+from gaitlab.envs.biped import SineGaitEnv, observation_size
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
@@ -137,7 +137,7 @@ def code_version() -> str:
     return f"{gaitlab.__version__}+{commit}" if commit else gaitlab.__version__
 
 
-def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: CassieSineEnv | None = None,
+def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: SineGaitEnv | None = None,
              show_progress: bool = True) -> pd.DataFrame:
     """One deterministic episode per reset seed, as one steps DataFrame (STEP_COLUMNS).
 
@@ -162,7 +162,7 @@ def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: CassieS
     return pd.DataFrame(rows, columns=list(STEP_COLUMNS))
 
 
-def episode_records(env: CassieSineEnv, policy: BasePolicy, seed: int,
+def episode_records(env: SineGaitEnv, policy: BasePolicy, seed: int,
                     switches: Sequence[tuple[float, dict[str, float]]] = ()) -> Iterator[dict[str, Any]]:
     """Steps one deterministic episode and yields a steps row (without "episode") after each control step.
 
@@ -197,7 +197,7 @@ def _one_torch_thread() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
-def _record(env: CassieSineEnv, info: dict[str, Any]) -> dict[str, Any]:
+def _record(env: SineGaitEnv, info: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {"step": round(env.time / env.control_period), "t": env.time, "phase": info["phase"]}
     per_foot = {"h_ref": info["h_ref"], "h_foot": info["h_foot"], "v_foot": env.foot_vertical_velocities(),
                 "contact": env.foot_contacts(), "load": env.foot_loads()}

@@ -8,13 +8,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.schema import Config
 
 
 def rollout_states(cfg: Config, actions: np.ndarray, seed: int = 0) -> np.ndarray:
     """Pelvis [x, y, z] and foot heights [left, right] (m) after each action, replayed open loop."""
-    env = CassieSineEnv(cfg)
+    env = SineGaitEnv(cfg)
     env.reset(seed=seed)
     states = []
     for action in actions:
@@ -30,7 +30,7 @@ def policy_actions(run: Path | str, cfg: Config, steps: int, seed: int = 0) -> n
     from gaitlab.policies import load
 
     policy, _ = load(run)
-    env = CassieSineEnv(cfg)
+    env = SineGaitEnv(cfg)
     obs, _ = env.reset(seed=seed)
     actions = []
     for _ in range(steps):

@@ -99,7 +99,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         overrides: refused: the grid sets the style and command at each point itself.
     """
     # MuJoCo and torch only here, so that reading grid.csv (gaitlab plot) needs neither.
-    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.biped import SineGaitEnv
     from gaitlab.envs.robot import build_model
     from gaitlab.evaluate import check_episodes, provenance, rollouts
     from gaitlab.policies import load
@@ -119,7 +119,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     try:
         for number, point in enumerate(points, 1):
             cfg = config_module.load(paths.config, [f"{key}={value}" for key, value in point.items()])
-            env = CassieSineEnv(cfg, model=model)
+            env = SineGaitEnv(cfg, model=model)
             try:
                 result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))
             finally:
@@ -147,7 +147,7 @@ def _row(cfg: Config, result: dict) -> dict:
         "episodes": len(episodes),
         "survival_min": min(e["survival_steps"] for e in episodes),
         "walks": criteria.walks(result, cfg.task.episode_steps),
-        "in_style": criteria.in_style(result, cfg.task.episode_steps),
+        "in_style": criteria.in_style(result, cfg.task.episode_steps, cfg.robot.leg_scale),
         **result["mean"],
     }
 

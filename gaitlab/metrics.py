@@ -16,8 +16,9 @@ import numpy as np
 import pandas as pd
 
 from gaitlab import reference
-from gaitlab.envs.constants import SIDES
 from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, StyleConfig, ranged
+
+SIDES = ("left", "right")  # the order of every per-foot pair
 
 # s; the start from standing still is not yet the gait, so the metrics of every step (velocity error,
 # double support, pelvis height) skip it; those of whole swings count every complete swing.

@@ -26,7 +26,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.config import load as load_config
-from gaitlab.envs.cassie import observation_size
+from gaitlab.envs.biped import observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import (BEST_EVALUATION, HISTORY_FILE, RunPaths, checkpoints, folder_written_beside, open_run,
                           read_csv, truncate_csv, write_atomic)

@@ -70,9 +70,10 @@ def performance(velocity_penalty: np.ndarray | float, orientation_penalty: np.nd
     return VELOCITY_WEIGHT * np.exp(-velocity_penalty) + ORIENTATION_WEIGHT * np.exp(-orientation_penalty)
 
 
-def regularization(shin_angles: np.ndarray) -> np.ndarray | float:
-    """r_R (eq. 7): 0.1 exp(-(q_leftShin^2 + q_rightShin^2) / 0.001), shin spring angles in rad."""
-    return REGULARIZATION_WEIGHT * np.exp(-np.sum(np.asarray(shin_angles) ** 2, axis=-1) / SHIN_TOLERANCE)
+def regularization(spring_angles: np.ndarray) -> np.ndarray | float:
+    """r_R (eq. 7): 0.1 exp(-(q_leftShin^2 + q_rightShin^2) / 0.001), the robot's spring angles in rad
+    (Cassie's shins; a robot without springs gets the constant 0.1)."""
+    return REGULARIZATION_WEIGHT * np.exp(-np.sum(np.asarray(spring_angles) ** 2, axis=-1) / SHIN_TOLERANCE)
 
 
 def termination(terminated: bool | np.ndarray) -> np.ndarray | float:

@@ -135,24 +135,40 @@ class SimConfig:
 
 @dataclass
 class RobotConfig:
+    """A biped as data (conf/robot/<name>.yaml): its model, what the policy drives and observes, its
+    standing pose and its scale. Lists per motor or joint are in the order of `motors` and
+    `observed_joints`; pairs are [left, right]."""
+
     name: str = MISSING
     mjcf: Optional[str] = None  # None = MuJoCo Menagerie
     menagerie_model: str = MISSING
     menagerie_entry: str = MISSING
-    foot_height_offset: float = MISSING  # m
-    kp: list[float] = MISSING  # per leg motor, N m / rad
-    kd: list[float] = MISSING  # per leg motor, N m s / rad
-    nominal_targets: list[float] = MISSING  # rad
-    action_limit: float = MISSING  # rad
+    base_body: str = MISSING  # the floating base, the paper's pelvis
+    feet: list[str] = MISSING  # foot bodies [left, right]
+    foot_height_offset: float = MISSING  # m, a foot body's origin above its sole's middle: h_foot = z - this
+    motors: list[str] = MISSING  # the actuators the policy drives, in action order
+    kp: list[float] = MISSING  # per motor, N m / rad (joint side)
+    kd: list[float] = MISSING  # per motor, N m s / rad
+    nominal_targets: list[float] = MISSING  # per motor, rad: PD target = this + action
+    torque_limits: Optional[list[float]] = None  # per motor, N m; None: the model's (ctrlrange of a motor, else the joint's)
+    action_limit: float = MISSING  # rad, |action| bound
+    observed_joints: list[str] = MISSING  # joint positions and velocities in the observation, in order
+    spring_joints: list[str] = field(default_factory=list)  # r_R (eq. 7) keeps these near 0 (Cassie's shins); [] none
+    hip_pitch_joints: list[str] = MISSING  # [left, right], spread by task.stepping_pose
+    home_base: list[float] = MISSING  # the base's [x, y, z, qw, qx, qy, qz] at reset
+    home_joints: dict[str, list[float]] = MISSING  # joint name -> qpos at reset (a ball joint's quaternion); others: the model's
+    min_base_height: float = MISSING  # m, termination (eq. 8)
+    max_base_height: float = MISSING  # m, termination (eq. 8)
+    nominal_base_height: float = MISSING  # m, z of the commanded path (eq. 9)
+    # This robot's hip-pitch height over Cassie's 0.916 m: a style option's clearance (conf/style) is
+    # multiplied by it, its period and a command option's speeds by its square root (Froude similarity)
+    leg_scale: float = 1.0
 
 
 @dataclass
 class TaskConfig:
     episode_steps: int = MISSING
-    min_pelvis_height: float = MISSING  # m
-    max_pelvis_height: float = MISSING  # m
     tracking_radius: float = MISSING  # m
-    nominal_pelvis_height: float = MISSING  # m
     truncate_target: bool = MISSING
     penalize_vertical_velocity: bool = MISSING
     resample_every: Optional[int] = None  # control steps between new draws of the ranged style and command; None: once per episode

@@ -229,8 +229,8 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
-        *([StyleCurriculum(config_module.style_option(config_module.CURRICULUM_FIRST_STYLE), cfg.style, *cfg.ppo.style_curriculum)]
-          if cfg.ppo.style_curriculum else []),
+        *([StyleCurriculum(config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale),
+                           cfg.style, *cfg.ppo.style_curriculum)] if cfg.ppo.style_curriculum else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),

@@ -16,16 +16,16 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from gaitlab.config import default_threads
-from gaitlab.envs.cassie import CassieSineEnv, finish_steps
+from gaitlab.envs.biped import SineGaitEnv, finish_steps
 from gaitlab.envs.robot import build_model
 from gaitlab.schema import Config
 
 
 class ThreadedVecEnv(VecEnv):
-    """Auto-resetting vector of `CassieSineEnv` with SB3's `terminal_observation` and
+    """Auto-resetting vector of `SineGaitEnv` with SB3's `terminal_observation` and
     `TimeLimit.truncated` info semantics."""
 
-    def __init__(self, envs: Sequence[CassieSineEnv], threads: int | None = None):
+    def __init__(self, envs: Sequence[SineGaitEnv], threads: int | None = None):
         self.envs = list(envs)
         if any(env.config != self.envs[0].config or env.model is not self.envs[0].model for env in self.envs):
             raise ValueError("a ThreadedVecEnv steps envs of one config and one compiled model (finish_steps)")
@@ -44,7 +44,7 @@ class ThreadedVecEnv(VecEnv):
     def from_config(cls, cfg: Config, n_envs: int, threads: int | None = None) -> "ThreadedVecEnv":
         """`n_envs` envs sharing one compiled model."""
         model = build_model(cfg.robot, cfg.sim)
-        return cls([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
+        return cls([SineGaitEnv(cfg, model=model) for _ in range(n_envs)], threads)
 
     # --- VecEnv API -----------------------------------------------------------------------------
 

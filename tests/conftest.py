@@ -30,9 +30,9 @@ def model(cfg):
 
 @pytest.fixture
 def env(cfg, model):
-    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.biped import SineGaitEnv
 
-    environment = CassieSineEnv(cfg, model=model)
+    environment = SineGaitEnv(cfg, model=model)
     environment.reset(seed=0)
     yield environment
     environment.close()

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from gaitlab import conditioning, config, metrics, render, reward, schema
 from gaitlab.cli import app
 from gaitlab.config import compose, load, save
-from gaitlab.envs.cassie import OBS_SIZE, CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
 from gaitlab.criteria import goals, single_style_comparison, within_single_style
@@ -27,7 +27,7 @@ DT = 0.03
 
 @pytest.fixture
 def ranged_env(model):
-    environment = CassieSineEnv(compose(RANGED), model=model)
+    environment = SineGaitEnv(compose(RANGED), model=model)
     yield environment
     environment.close()
 
@@ -80,7 +80,7 @@ def test_each_episode_draws_its_style_and_command_within_the_ranges_and_observes
             assert low <= getattr(style, key) <= high
         assert cfg.command.vx[0] <= command[0] <= cfg.command.vx[1]
         assert cfg.command.vy[0] <= command[1] <= cfg.command.vy[1]
-        assert obs.shape == (OBS_SIZE + 3,)
+        assert obs.shape == (43 + 3,)  # the paper's 43, then the style
         np.testing.assert_allclose(obs[41:43], command, rtol=1e-6)
         asked = np.array([style.clearance, style.double_support_ratio, style.period])
         np.testing.assert_allclose(obs[43:46], (asked - conditioning.STYLE_CENTRE) / conditioning.STYLE_HALF_SPAN,
@@ -112,7 +112,7 @@ def test_the_reward_follows_the_episodes_own_style_and_command(ranged_env):
 
 
 def test_fixed_styles_keep_the_papers_43_observations_and_draw_only_the_starting_foot(env):
-    assert env.observation_space.shape == (OBS_SIZE,)
+    assert env.observation_space.shape == (43,)
     for seed in range(3):
         env.reset(seed=seed)
         # The reset drew phi0 and nothing else, as before conditioning existed: fixed-style training
@@ -138,7 +138,7 @@ def test_a_switch_keeps_the_phase_and_the_commanded_path_continuous(ranged_env):
 
 
 def test_resample_every_draws_a_new_task_mid_episode_without_a_jump_in_phase(model):
-    env = CassieSineEnv(compose([*RANGED, "task.resample_every=4"]), model=model)
+    env = SineGaitEnv(compose([*RANGED, "task.resample_every=4"]), model=model)
     _, info = env.reset(seed=1)
     styles, phases = [], [info["phase"]]
     for _ in range(12):
@@ -160,7 +160,7 @@ def test_a_conditioned_runs_config_loads_at_one_point_and_refuses_one_outside_it
     cfg = config.load(path, point)
     assert (cfg.style.clearance, cfg.style.double_support_ratio, cfg.style.period) == (0.15, 0.25, 0.78)
     assert (cfg.command.vx, cfg.command.vy) == (0.3, 0.1) and cfg.style.observed
-    env = CassieSineEnv(cfg, model=model)
+    env = SineGaitEnv(cfg, model=model)
     obs, _ = env.reset(seed=0)
     assert env.style.clearance == 0.15 and obs.shape == (46,)
     np.testing.assert_allclose(obs[41:43], [0.3, 0.1], rtol=1e-6)
@@ -272,7 +272,7 @@ def test_a_schedule_switches_style_during_an_evaluation_episode(model):
 
     cfg = compose([*RANGED, "style.clearance=0.1", "style.double_support_ratio=0.2", "style.period=0.84",
                    "command.vx=0.6", "command.vy=0.0", "task.episode_steps=20"])
-    env = CassieSineEnv(cfg, model=model)
+    env = SineGaitEnv(cfg, model=model)
     policy = ActorCriticPolicy(env.observation_space, env.action_space, lambda _: 0.0)
     switches = [(0.3, {"style.clearance": 0.2, "style.period": 0.72}), (0.45, {"command.vy": 0.2})]
     with torch.no_grad():
@@ -288,7 +288,7 @@ def test_a_schedule_switches_style_during_an_evaluation_episode(model):
     # An episode that switched style asked for no one target.
     assert math.isnan(metrics.episode_metrics(frame.assign(episode=0))["stride_period_target"])
     assert np.all(np.diff(frame.phase) > 0) and np.diff(frame.phase).max() < 2 * math.pi * DT / 0.72 + 1e-9
-    fixed = CassieSineEnv(compose(["sim=paper"]), model=model)
+    fixed = SineGaitEnv(compose(["sim=paper"]), model=model)
     with pytest.raises(ConfigError, match="the policy observes 46 values, the env of this config gives 43"):
         next(episode_records(fixed, policy, seed=0))
 

@@ -7,7 +7,7 @@ import pytest
 
 from gaitlab import curriculum, reference
 from gaitlab.config import compose, style_option
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import ConfigError
 from gaitlab.train import train
 from tests.helpers import TINY
@@ -36,7 +36,7 @@ def test_a_ranged_key_is_left_to_its_draws():
 
 
 def test_following_a_style_switches_the_reference_at_once_without_a_jump_in_phase(cfg, model):
-    env = CassieSineEnv(compose(["sim=paper", "style=clearance_0.20"]), model=model)
+    env = SineGaitEnv(compose(["sim=paper", "style=clearance_0.20"]), model=model)
     env.reset(seed=0)
     for _ in range(7):
         env.step(np.zeros(10))
@@ -51,8 +51,8 @@ def test_following_a_style_switches_the_reference_at_once_without_a_jump_in_phas
 
 def test_training_moves_the_envs_style_each_rollout_and_evaluates_the_asked_one(tmp_path, monkeypatch):
     followed = []
-    original = CassieSineEnv.follow_style
-    monkeypatch.setattr(CassieSineEnv, "follow_style",
+    original = SineGaitEnv.follow_style
+    monkeypatch.setattr(SineGaitEnv, "follow_style",
                         lambda self, style: (followed.append(style.clearance), original(self, style)))
     run = train(compose([*TINY, "style=clearance_0.20", "ppo.style_curriculum=[1024,2048]",
                          "train.total_timesteps=3072", "train.n_envs=4", f"run.root={tmp_path}", "run.name=c"]))

@@ -10,11 +10,11 @@ import pytest
 
 import gaitlab
 from gaitlab.config import compose
-from gaitlab.envs.cassie import PELVIS_HEIGHT, TRACKING, UNSTABLE, CassieSineEnv
+from gaitlab.envs.biped import PELVIS_HEIGHT, TRACKING, UNSTABLE, SineGaitEnv
 
 
 def test_registered_with_gymnasium():
-    env = gym.make("gaitlab/CassieSine-v0", overrides=["style=clearance_0.20"])
+    env = gym.make("gaitlab/SineGait-v0", overrides=["style=clearance_0.20"])
     assert env.unwrapped.config.style.clearance == 0.20
     env.close()
 
@@ -58,8 +58,8 @@ def test_reset_starts_standing_still_with_phase_zero_or_pi(env):
 
 
 def test_stepping_pose_puts_the_first_swing_foot_behind_on_the_ground(cfg, model):
-    env = CassieSineEnv(compose(["sim=paper", "task.stepping_pose=0.15"]), model=model)
-    standing = CassieSineEnv(cfg, model=model)
+    env = SineGaitEnv(compose(["sim=paper", "task.stepping_pose=0.15"]), model=model)
+    standing = SineGaitEnv(cfg, model=model)
     standing.reset(seed=0)
     standing_feet = standing.data.xpos[standing.layout.foot_bodies].copy()
     phases = set()
@@ -109,13 +109,13 @@ def test_pd_law_runs_inside_mujoco_with_motor_torque_limits(env, cfg):
     model, data = env.model, env.data
     env.step(action)
     # Reversing the targets after a step gives large errors: the foot motors (0.9 N m) saturate.
-    target = np.tile(cfg.robot.nominal_targets, 2) - action
+    target = np.asarray(cfg.robot.nominal_targets) - action
     data.ctrl[env.layout.motor_actuators] = target
     mujoco.mj_forward(model, data)
     motors = [f"{s}-{m}" for s in ("left", "right") for m in ("hip-roll", "hip-yaw", "hip-pitch", "knee", "foot")]
     q = np.array([data.joint(m).qpos[0] for m in motors])
     qdot = np.array([data.joint(m).qvel[0] for m in motors])
-    kp, kd = np.tile(cfg.robot.kp, 2), np.tile(cfg.robot.kd, 2)
+    kp, kd = np.asarray(cfg.robot.kp), np.asarray(cfg.robot.kd)
     gear = np.array([25, 25, 16, 16, 50] * 2)
     limit = np.array([4.5, 4.5, 12.2, 12.2, 0.9] * 2)
     expected = np.clip((kp * (target - q) - kd * qdot) / gear, -limit, limit)
@@ -143,7 +143,7 @@ def test_pelvis_too_high_terminates(env):
 
 
 def _tracking_case(model, x_offset, truncate):
-    env = CassieSineEnv(compose(["sim=paper", f"task.truncate_target={str(truncate).lower()}"]), model=model)
+    env = SineGaitEnv(compose(["sim=paper", f"task.truncate_target={str(truncate).lower()}"]), model=model)
     env.reset(seed=0)
     env.data.qpos[0] = x_offset
     mujoco.mj_forward(env.model, env.data)
@@ -162,7 +162,7 @@ def test_straying_from_the_commanded_path_terminates(model):
 
 @pytest.mark.parametrize("style", ["paper", "range"])
 def test_the_path_offset_option_observes_the_commanded_path_minus_the_pelvis(model, style):
-    env = CassieSineEnv(compose(["sim=paper", f"style={style}", "task.observe_path_offset=true"]), model=model)
+    env = SineGaitEnv(compose(["sim=paper", f"style={style}", "task.observe_path_offset=true"]), model=model)
     obs, _ = env.reset(seed=0)
     size = 46 if style == "range" else 43  # the offset comes after the observed style's 3
     assert obs.shape == (size + 2,)
@@ -190,7 +190,7 @@ def test_physics_blow_up_terminates_with_finite_observation(env):
 
 
 def test_truncated_not_terminated_after_episode_steps(model):
-    env = CassieSineEnv(compose(["sim=paper", "task.episode_steps=5"]), model=model)
+    env = SineGaitEnv(compose(["sim=paper", "task.episode_steps=5"]), model=model)
     env.reset(seed=0)
     flags = [env.step(np.zeros(10))[2:4] for _ in range(5)]
     assert flags[:-1] == [(False, False)] * 4

@@ -19,18 +19,18 @@ needs_gl = pytest.mark.skipif(
 
 @needs_gl
 def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
-    from gaitlab.envs import cassie  # after render() has settled MUJOCO_GL
+    from gaitlab.envs import biped  # after render() has settled MUJOCO_GL
 
     # This process has imported MuJoCo (the fixtures trained), so render runs in a child process.
     files = render.render(tiny_run, overrides=["task.episode_steps=6"])
     video, *snapshots = files
     assert video == tiny_run / "render" / "episode.mp4" and video.stat().st_size > 0
     frames = iio.imread(video)
-    assert frames.shape == (6, cassie.FRAME_HEIGHT, cassie.FRAME_WIDTH, 3) and frames.std() > 0
+    assert frames.shape == (6, biped.FRAME_HEIGHT, biped.FRAME_WIDTH, 3) and frames.std() > 0
     assert 1 <= len(snapshots) <= render.MAX_SNAPSHOTS
     for snapshot in snapshots:
         assert snapshot.name.startswith("left_foot_peak_t") and snapshot.parent == video.parent
-        assert iio.imread(snapshot).shape == (cassie.FRAME_HEIGHT, cassie.FRAME_WIDTH, 3)
+        assert iio.imread(snapshot).shape == (biped.FRAME_HEIGHT, biped.FRAME_WIDTH, 3)
 
 
 @needs_gl
@@ -96,7 +96,7 @@ def test_rendering_from_the_library_without_any_opengl_says_what_to_set_in_one_l
     import sys
 
     code = ("import gymnasium, gaitlab\n"
-            "env = gymnasium.make('gaitlab/CassieSine-v0', render_mode='rgb_array')\n"
+            "env = gymnasium.make('gaitlab/SineGait-v0', render_mode='rgb_array')\n"
             "env.reset(seed=0)\n"
             "try:\n    env.render()\nexcept gaitlab.errors.GaitlabError as error:\n    print(error)\n")
     environment = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}

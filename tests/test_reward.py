@@ -9,7 +9,7 @@ import pytest
 
 from gaitlab import reward
 from gaitlab.config import compose
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.schema import AblationConfig
 
 NONE = AblationConfig(name="none", imitation_weight=0.5, performance_weight=0.5, normalize_imitation=True)
@@ -89,7 +89,7 @@ def test_vectorised_terms_equal_scalar_loop():
     np.testing.assert_allclose(reward.orientation_penalty(quat), [reward.orientation_penalty(q) for q in quat])
 
 
-def _expected_terms(env: CassieSineEnv, steps: int, phase_offset: float) -> dict[str, float]:
+def _expected_terms(env: SineGaitEnv, steps: int, phase_offset: float) -> dict[str, float]:
     """The paper's equations evaluated on the env's MuJoCo state, read by name."""
     model, data = env.model, copy.copy(env.data)
     mujoco.mj_kinematics(model, data)
@@ -146,7 +146,7 @@ def _one_step_with_and_without(model, option):
     and the pelvis velocity [vx, vy, vz] reached."""
     infos = []
     for overrides in (["sim=paper"], ["sim=paper", option]):
-        environment = CassieSineEnv(compose(overrides), model=model)
+        environment = SineGaitEnv(compose(overrides), model=model)
         environment.reset(seed=3)
         infos.append(environment.step(np.full(10, 0.2))[4])
     return infos[0], infos[1], environment.data.qvel[:3].copy()

@@ -6,10 +6,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
+from gaitlab import config
 from gaitlab.config import compose
+from gaitlab.errors import ConfigError, ModelLoadError
+from tests.helpers import TINY
 
 RECORDED = Path(__file__).parent / "data" / "cassie_rollout.npz"
 # The default config and two that reach the other Cassie-specific paths: the paper's physics, a
@@ -22,9 +26,9 @@ STEPS = 120
 def rollout(overrides: list[str]) -> dict[str, np.ndarray]:
     """Observations, rewards and foot heights of two seeded episodes with seeded random actions: small
     ones that it stands through, and large ones that it falls from."""
-    from gaitlab.envs.cassie import CassieSineEnv
+    from gaitlab.envs.biped import SineGaitEnv
 
-    env = CassieSineEnv(compose(overrides))
+    env = SineGaitEnv(compose(overrides))
     rng = np.random.default_rng(7)
     observations, rewards, feet = [], [], []
     for seed, size in ((0, 0.05), (1, 0.4)):
@@ -46,6 +50,93 @@ def test_cassie_rollouts_are_bit_identical_to_the_recorded_ones(case):
     now = rollout(CASES[case])
     for key, values in now.items():
         np.testing.assert_array_equal(values, recorded[f"{case}/{key}"], err_msg=f"{case}: {key}")
+
+
+def test_a_cassie_config_saved_before_robots_were_data_loads_as_todays(tmp_path):
+    today = config.to_container(compose([]))
+    old = config.to_container(compose([]))
+    robot = old["robot"]
+    for key in ("base_body", "feet", "motors", "torque_limits", "observed_joints", "spring_joints", "hip_pitch_joints",
+                "home_base", "home_joints", "min_base_height", "max_base_height", "nominal_base_height", "leg_scale"):
+        del robot[key]
+    for key in ("kp", "kd", "nominal_targets"):
+        robot[key] = robot[key][:5]  # once per leg
+    old["task"].update(min_pelvis_height=0.6, max_pelvis_height=1.2, nominal_pelvis_height=1.03)
+    path = tmp_path / "config.yaml"
+    path.write_text(__import__("yaml").safe_dump(old))
+    assert config.to_container(config.load(path)) == today
+    with pytest.raises(ConfigError, match="task.min_pelvis_height: renamed robot.min_base_height"):
+        compose(["task.min_pelvis_height=0.5"])
+
+
+BERKELEY = ["robot=berkeley_humanoid"]
+HIP_HEIGHTS = 0.410 / 0.916  # Berkeley's hip-pitch height over Cassie's (conf/robot/berkeley_humanoid.yaml)
+
+
+def test_a_style_option_is_scaled_to_the_robot_and_an_explicit_value_is_taken_as_given():
+    cassie, berkeley = compose(["style=clearance_0.20"]), compose([*BERKELEY, "style=clearance_0.20"])
+    assert berkeley.style.clearance == pytest.approx(cassie.style.clearance * HIP_HEIGHTS, abs=1e-3)
+    assert berkeley.style.period == pytest.approx(cassie.style.period * HIP_HEIGHTS ** 0.5, abs=1e-3)
+    assert berkeley.command.vx == pytest.approx(cassie.command.vx * HIP_HEIGHTS ** 0.5, abs=1e-3)
+    assert berkeley.style.double_support_ratio == cassie.style.double_support_ratio  # a ratio has no scale
+    given = compose([*BERKELEY, "style.clearance=0.07", "command.vx=0.5"])
+    assert (given.style.clearance, given.command.vx) == (0.07, 0.5)
+    ranged = compose([*BERKELEY, "style=range"])
+    assert ranged.style.clearance == pytest.approx([v * HIP_HEIGHTS for v in compose(["style=range"]).style.clearance],
+                                                   abs=1e-3)
+
+
+@pytest.fixture(scope="module")
+def berkeley():
+    from gaitlab.envs.biped import SineGaitEnv
+
+    env = SineGaitEnv(compose(BERKELEY))
+    yield env
+    env.close()
+
+
+def test_berkeley_stands_in_its_home_pose_with_its_observation_and_actions(berkeley):
+    obs, _ = berkeley.reset(seed=0)
+    assert obs.shape == (15 + 2 * 12,) and berkeley.action_space.shape == (12,)
+    assert berkeley.pelvis_position()[2] == pytest.approx(0.515)
+    np.testing.assert_allclose(berkeley.foot_heights(), 0.0, atol=0.005)  # soles on the ground
+    knee = berkeley.model.joint("LL_KFE").id
+    assert obs[5 + berkeley.config.robot.observed_joints.index("LL_KFE")] == pytest.approx(0.983)
+    assert berkeley.data.qpos[berkeley.model.jnt_qposadr[knee]] == pytest.approx(0.983)
+
+
+def test_berkeley_pd_law_uses_its_gains_and_its_joints_torque_limits(berkeley):
+    berkeley.reset(seed=0)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        berkeley.step(rng.uniform(-0.5, 0.5, 12))
+    model, data, robot = berkeley.model, berkeley.data, berkeley.config.robot
+    target = np.asarray(robot.nominal_targets) + rng.uniform(-0.5, 0.5, 12)
+    data.ctrl[berkeley.layout.motor_actuators] = target
+    mujoco.mj_forward(model, data)
+    q = np.array([data.joint(name).qpos[0] for name in robot.motors])
+    qdot = np.array([data.joint(name).qvel[0] for name in robot.motors])
+    limit = np.array([20, 20, 30, 30, 20, 5] * 2)  # actuatorfrcrange of berkeley_humanoid.xml
+    expected = np.clip(np.asarray(robot.kp) * (target - q) - np.asarray(robot.kd) * qdot, -limit, limit)
+    np.testing.assert_allclose([data.actuator(name).force[0] for name in robot.motors], expected, atol=1e-9)
+
+
+def test_berkeley_trains_a_few_thousand_samples(tmp_path):
+    from gaitlab.train import train
+
+    run = train(compose([*BERKELEY, *TINY, "train.total_timesteps=2048", f"run.root={tmp_path}", "run.name=b"]))
+    assert (run.root / "model.zip").is_file() and config.load(run.config).robot.name == "berkeley_humanoid"
+
+
+def test_a_model_without_the_robots_names_says_which_are_missing():
+    cassie = Path(__import__("mujoco_menagerie").get("agility_cassie").xml("scene"))
+    with pytest.raises(ModelLoadError, match=r"not a model of robot=berkeley_humanoid; it has no LL_HR, LL_HAA"):
+        from gaitlab.envs.robot import build_model
+
+        cfg = compose([*BERKELEY, f"robot.mjcf={cassie}"])
+        build_model(cfg.robot, cfg.sim)
+    with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, cassie"):
+        compose(["robot=nao"])
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:

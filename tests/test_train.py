@@ -13,7 +13,7 @@ import pytest
 
 from gaitlab import runs
 from gaitlab.config import compose, load
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import RunFailed
 from gaitlab.runs import checkpoints
 from gaitlab.train import resume, train
@@ -84,7 +84,7 @@ def test_a_run_stopped_after_its_last_sample_but_not_marked_completed_is_complet
 
 def test_a_crash_marks_the_run_failed_with_its_traceback(tiny_overrides, monkeypatch):
     calls = {"n": 0}
-    original = CassieSineEnv.advance
+    original = SineGaitEnv.advance
 
     def failing(self, action):
         calls["n"] += 1
@@ -92,7 +92,7 @@ def test_a_crash_marks_the_run_failed_with_its_traceback(tiny_overrides, monkeyp
             raise RuntimeError("simulated crash")
         return original(self, action)
 
-    monkeypatch.setattr(CassieSineEnv, "advance", failing)
+    monkeypatch.setattr(SineGaitEnv, "advance", failing)
     with pytest.raises(RunFailed, match="simulated crash.*error.log"):
         train(compose([*tiny_overrides, "train.total_timesteps=2048", "run.name=crash"]))
     run = runs.RunPaths(Path(tiny_overrides[-1].split("=", 1)[1]) / "crash")

@@ -71,7 +71,7 @@ def test_walks_needs_every_episode_to_last_and_a_small_velocity_error():
 def test_stop_after_in_style_ends_the_run_after_that_many_evaluations_in_style(tmp_path, monkeypatch):
     monkeypatch.setattr(criteria, "walks", lambda result, steps: True)
     styles = iter([["stride 0.40 s of 0.84"], [], [], []])  # the first walks off style, the rest in it
-    monkeypatch.setattr(criteria, "off_style", lambda result: next(styles))
+    monkeypatch.setattr(criteria, "off_style", lambda result, leg_scale=1.0: next(styles))
     run = train(compose([*TINY, "train.eval_every=256", "train.eval_episodes_during=1", "train.stop_after_in_style=2",
                          "train.total_timesteps=100000", f"run.root={tmp_path}", "run.name=stop"]))
     status = runs.read_status(run)

@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 from gaitlab.config import compose
-from gaitlab.envs.cassie import CassieSineEnv
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.vec_env import ThreadedVecEnv
 
 
 def _vec(model, n_envs, threads, overrides=()):
     cfg = compose(["sim=paper", *overrides])  # the `model` fixture is built at the paper's physics
-    return ThreadedVecEnv([CassieSineEnv(cfg, model=model) for _ in range(n_envs)], threads)
+    return ThreadedVecEnv([SineGaitEnv(cfg, model=model) for _ in range(n_envs)], threads)
 
 
 def _rollout(venv, actions, seed=7):
@@ -42,7 +42,7 @@ def test_threads_give_the_same_results_as_one_by_one(model, actions):
 def test_equals_independent_single_envs(model, actions):
     observations, rewards, dones, _ = _rollout(_vec(model, 5, threads=2), actions)
     for i in range(5):
-        env = CassieSineEnv(compose(["sim=paper"]), model=model)
+        env = SineGaitEnv(compose(["sim=paper"]), model=model)
         obs, _ = env.reset(seed=7 + i)
         np.testing.assert_array_equal(observations[0, i], obs)
         for step, action in enumerate(actions[:, i]):
@@ -87,6 +87,6 @@ def test_returned_arrays_are_not_reused_between_steps(model):
 
 
 def test_envs_of_different_configs_are_refused(model):
-    envs = [CassieSineEnv(compose(["sim=paper"]), model=model), CassieSineEnv(compose(["sim=paper", "command=lateral"]), model=model)]
+    envs = [SineGaitEnv(compose(["sim=paper"]), model=model), SineGaitEnv(compose(["sim=paper", "command=lateral"]), model=model)]
     with pytest.raises(ValueError, match="one config and one compiled model"):
         ThreadedVecEnv(envs, threads=1)

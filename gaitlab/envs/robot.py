@@ -1,4 +1,5 @@
-"""Loading Cassie, installing the paper's PD law as MuJoCo actuators, and named state accessors."""
+"""Loading a biped (conf/robot), installing the paper's PD law as MuJoCo actuators, and where its named
+quantities live in the compiled arrays."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from gaitlab.envs import constants
 from gaitlab.errors import ConfigError, ModelLoadError
 from gaitlab.schema import RobotConfig, SimConfig
 
@@ -51,19 +51,19 @@ def build_model(robot: RobotConfig, sim: SimConfig) -> mujoco.MjModel:
         model = spec.compile()
     except (ValueError, mujoco.FatalError) as error:
         raise ModelLoadError(f"{path}: MuJoCo could not compile it: {str(error).splitlines()[0]}") from None
-    _check_names(model, path)
+    _check_names(model, path, robot)
     _apply_sim_options(model, sim)
     _install_pd(model, robot)
     return model
 
 
-def _check_names(model: mujoco.MjModel, path: Path) -> None:
-    missing = [name for name in constants.OBSERVED_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name) < 0]
-    missing += [name for name in constants.MOTORS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) < 0]
-    missing += [name for name in (constants.PELVIS_BODY, *constants.FOOT_BODIES)
-                if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) < 0]
+def _check_names(model: mujoco.MjModel, path: Path, robot: RobotConfig) -> None:
+    """Every name the robot's config gives is in the model, or one line names the missing ones."""
+    wanted = [(mujoco.mjtObj.mjOBJ_JOINT, robot.observed_joints + robot.spring_joints + robot.hip_pitch_joints),
+              (mujoco.mjtObj.mjOBJ_ACTUATOR, robot.motors), (mujoco.mjtObj.mjOBJ_BODY, [robot.base_body, *robot.feet])]
+    missing = [name for kind, names in wanted for name in dict.fromkeys(names) if mujoco.mj_name2id(model, kind, name) < 0]
     if missing:
-        raise ModelLoadError(f"{path}: not a Cassie model; missing {', '.join(missing)}")
+        raise ModelLoadError(f"{path}: not a model of robot={robot.name}; it has no {', '.join(missing)}")
 
 
 def _apply_sim_options(model: mujoco.MjModel, sim: SimConfig) -> None:
@@ -86,57 +86,61 @@ def _lookup(table: dict, name: str, key: str):
 
 
 def _install_pd(model: mujoco.MjModel, robot: RobotConfig) -> None:
-    """tau = kp (q_target - q) - kd qdot at every physics step, inside MuJoCo.
+    """tau = kp (q_target - q) - kd qdot at every physics step, inside MuJoCo, on each of `robot.motors`.
 
-    A joint motor's length is gear*q and its force is scaled by gear, so with ctrl = q_target the
-    affine actuator force = kp/g ctrl - kp/g^2 length - kd/g^2 velocity is tau/g, the motor-side
-    torque, which forcerange clips to the motor's limit (the MJCF's original ctrlrange).
+    A joint actuator's length is gear*q and its force is scaled by gear, so with ctrl = q_target the
+    affine actuator force = kp/g ctrl - kp/g^2 length - kd/g^2 velocity is tau/g, the actuator-side
+    torque, which forcerange clips to the limit: `robot.torque_limits` (joint side), else a motor's
+    ctrlrange (Cassie's MJCF gives its motor torques there), else the joint's actuatorfrcrange.
     """
-    kp = np.tile(robot.kp, 2)
-    kd = np.tile(robot.kd, 2)
-    for i, name in enumerate(constants.MOTORS):
+    for i, name in enumerate(robot.motors):
         actuator = model.actuator(name)
         gear = actuator.gear[0]
-        torque_limit = np.abs(actuator.ctrlrange).max()
+        if robot.torque_limits is not None:
+            torque_limit = robot.torque_limits[i] / abs(gear)
+        elif actuator.gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED and actuator.biastype[0] == mujoco.mjtBias.mjBIAS_NONE:
+            torque_limit = np.abs(actuator.ctrlrange).max()  # a motor: its ctrl is its torque
+        else:
+            torque_limit = np.abs(model.jnt_actfrcrange[actuator.trnid[0]]).max() / abs(gear)
         actuator.gaintype[0] = mujoco.mjtGain.mjGAIN_FIXED
         actuator.gainprm[:] = 0.0
-        actuator.gainprm[0] = kp[i] / gear
+        actuator.gainprm[0] = robot.kp[i] / gear
         actuator.biastype[0] = mujoco.mjtBias.mjBIAS_AFFINE
         actuator.biasprm[:] = 0.0
-        actuator.biasprm[1] = -kp[i] / gear**2
-        actuator.biasprm[2] = -kd[i] / gear**2
+        actuator.biasprm[1] = -robot.kp[i] / gear**2
+        actuator.biasprm[2] = -robot.kd[i] / gear**2
         actuator.forcerange[:] = (-torque_limit, torque_limit)
         model.actuator_forcelimited[actuator.id] = 1
         model.actuator_ctrllimited[actuator.id] = 0
 
 
 @dataclass(frozen=True)
-class CassieLayout:
-    """Where Cassie's named quantities live in a compiled model's arrays."""
+class RobotLayout:
+    """Where a robot's named quantities (conf/robot) live in a compiled model's arrays."""
 
-    pelvis_body: int
+    pelvis_body: int  # the base body
     foot_bodies: np.ndarray  # body ids [left, right]
     root_qpos: slice  # [x, y, z, qw, qx, qy, qz]
-    root_qvel: slice  # [vx, vy, vz] world, [wx, wy, wz] pelvis frame
-    joint_qpos: np.ndarray  # the 14 observed joints
+    root_qvel: slice  # [vx, vy, vz] world, [wx, wy, wz] base frame
+    joint_qpos: np.ndarray  # the observed joints
     joint_qvel: np.ndarray
-    shin_qpos: np.ndarray
+    spring_qpos: np.ndarray
     motor_actuators: np.ndarray  # actuator ids in action order
     foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
     home_qpos: np.ndarray
     hip_pitch_qpos: np.ndarray  # [left, right]
 
     @classmethod
-    def of(cls, model: mujoco.MjModel) -> "CassieLayout":
-        pelvis = model.body(constants.PELVIS_BODY).id
+    def of(cls, model: mujoco.MjModel, robot: RobotConfig) -> "RobotLayout":
+        pelvis = model.body(robot.base_body).id
         first_joint = model.body_jntadr[pelvis]
         qpos_start = model.jnt_qposadr[first_joint]
         qvel_start = model.jnt_dofadr[first_joint]
-        joints = [model.joint(name) for name in constants.OBSERVED_JOINTS]
-        feet = np.array([model.body(name).id for name in constants.FOOT_BODIES])
+        joints = [model.joint(name) for name in robot.observed_joints]
+        feet = np.array([model.body(name).id for name in robot.feet])
         home = model.qpos0.copy()
-        home[qpos_start:qpos_start + 7] = constants.HOME_ROOT
-        for name, values in constants.HOME_JOINTS.items():
+        home[qpos_start:qpos_start + 7] = robot.home_base
+        for name, values in robot.home_joints.items():
             joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
             if joint_id >= 0:
                 adr = model.jnt_qposadr[joint_id]
@@ -148,11 +152,11 @@ class CassieLayout:
             root_qvel=slice(qvel_start, qvel_start + 6),
             joint_qpos=np.array([j.qposadr[0] for j in joints]),
             joint_qvel=np.array([j.dofadr[0] for j in joints]),
-            shin_qpos=np.array([model.joint(name).qposadr[0] for name in constants.SHIN_JOINTS]),
-            motor_actuators=np.array([model.actuator(name).id for name in constants.MOTORS]),
+            spring_qpos=np.array([model.joint(name).qposadr[0] for name in robot.spring_joints], dtype=int),
+            motor_actuators=np.array([model.actuator(name).id for name in robot.motors]),
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
             home_qpos=home,
-            hip_pitch_qpos=np.array([model.joint(f"{side}-hip-pitch").qposadr[0] for side in constants.SIDES]),
+            hip_pitch_qpos=np.array([model.joint(name).qposadr[0] for name in robot.hip_pitch_joints]),
         )
 
     def stepping_qpos(self, model: mujoco.MjModel, spread: float, left_behind: bool) -> np.ndarray:
@@ -174,7 +178,7 @@ class CassieLayout:
 GROUND_PROBE_RANGE = 1.0  # m: farther than this, a foot counts as nowhere near the ground
 
 
-def foot_ground_distances(model: mujoco.MjModel, qpos: np.ndarray, layout: CassieLayout) -> np.ndarray:
+def foot_ground_distances(model: mujoco.MjModel, qpos: np.ndarray, layout: RobotLayout) -> np.ndarray:
     """[left, right]: distance (m) from each foot's collision geoms to the ground planes at `qpos`, by
     MuJoCo's own geometry (negative: in the ground; inf: none within GROUND_PROBE_RANGE)."""
     data = mujoco.MjData(model)

@@ -29,7 +29,8 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
             samples_to_success, seconds_to_success = criteria.first_success(run.episodes)
             evaluations = run.evaluations
             walked = evaluations["walks"].astype(bool) if len(evaluations) else pd.Series(dtype=bool)
-            styled = criteria.evaluations_in_style(evaluations, run.config.style) if len(evaluations) else walked
+            styled = (criteria.evaluations_in_style(evaluations, run.config.style, run.config.robot.leg_scale)
+                      if len(evaluations) else walked)
             samples_to_walk, seconds_to_walk = criteria.first_evaluation(evaluations, walked)
             samples_to_style, seconds_to_style = criteria.first_evaluation(evaluations, styled)
             rows.append({
@@ -75,7 +76,7 @@ def summary_markdown(table: pd.DataFrame) -> str:
               f"the whole episode and the velocity error was at most {criteria.WALK_VELOCITY_ERROR} m/s; "
               "walks_at_end: whether the last one did. samples_to_style, hours_to_style and in_style_at_end: "
               "the same for walking in style, i.e. also with the clearance within "
-              f"{criteria.CLEARANCE_TOLERANCE:g} m of the asked and the stride period within "
+              f"{criteria.CLEARANCE_TOLERANCE:g} m of the asked (times robot.leg_scale on another robot than Cassie) and the stride period within "
               f"{criteria.PERIOD_TOLERANCE:.0%} of T.",
               "", "Units: velocity_error (m/s, step by step after the first 2 s), period_velocity_error (m/s, of "
               "the velocity averaged over each gait period T after 2 s), clearance (m, mean peak foot height per "

@@ -1,4 +1,5 @@
-"""`gaitlab/CassieSine-v0`: Cassie learns to walk by following a sine-wave foot-height reference."""
+"""`gaitlab/SineGait-v0`: a biped (conf/robot; Cassie by default) learns to walk by following a sine-wave
+foot-height reference."""
 
 from __future__ import annotations
 
@@ -14,30 +15,38 @@ import numpy as np
 from gaitlab import conditioning, reference, reward
 from gaitlab.config import compose
 from gaitlab.errors import GaitlabError, first_line
-from gaitlab.envs.robot import INSTABILITY_WARNINGS, CassieLayout, build_model, instability_count
+from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, instability_count
 from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
 
-OBS_SIZE = 43  # pelvis height 1, quaternion 4, joints 14, linear 3 and angular 3 velocity, joints 14, phase 2, command 2
-ACTION_SIZE = 10
+# Around the observed joints' positions and velocities: pelvis height 1, quaternion 4, linear 3 and
+# angular 3 velocity, phase 2, command 2 (Sec. III-A; Cassie's 14 joints make the paper's 43).
+BASE_OBS_SIZE = 15
 PATH_OFFSET_SIZE = 2  # [x, y] of the commanded path minus the pelvis's, where `task.observe_path_offset`
 
 # Why an episode ended early; "" while it runs or when it was truncated.
 PELVIS_HEIGHT, TRACKING, UNSTABLE = "pelvis_height", "tracking", "unstable"
 
 
+def robot_observation_size(cfg: Config) -> int:
+    """The paper's observation of the robot (43 for Cassie): `BASE_OBS_SIZE` and two per observed joint."""
+    return BASE_OBS_SIZE + 2 * len(cfg.robot.observed_joints)
+
+
 def observation_size(cfg: Config) -> int:
-    """The paper's 43 observations, plus the style's for a style-conditioned policy (`style.observed`)
-    and the path offset's where the task observes it (`task.observe_path_offset`)."""
-    return (OBS_SIZE + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
+    """The paper's observations (`robot_observation_size`), plus the style's for a style-conditioned
+    policy (`style.observed`) and the path offset's where the task observes it (`task.observe_path_offset`)."""
+    return (robot_observation_size(cfg) + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
             + (PATH_OFFSET_SIZE if cfg.task.observe_path_offset else 0))
 
 
-class CassieSineEnv(gym.Env):
-    """The paper's environment (Sec. III): 43 observations, 10 PD targets per 0.03 s, reward eq. 1-10.
+class SineGaitEnv(gym.Env):
+    """The paper's environment (Sec. III) for the robot of `cfg.robot`: for Cassie 43 observations and
+    10 PD targets per 0.03 s, reward eq. 1-10.
 
     One `step` is one `mj_step(nstep=substeps)`: the PD law runs inside MuJoCo at every physics step.
-    Episodes are truncated after `task.episode_steps` control steps and terminated when the pelvis
-    leaves [0.6, 1.2] m, strays from the commanded path (eq. 9) or the physics diverges.
+    Episodes are truncated after `task.episode_steps` control steps and terminated when the pelvis (the
+    robot's base body) leaves [robot.min_base_height, robot.max_base_height] (Cassie: [0.6, 1.2] m),
+    strays from the commanded path (eq. 9) or the physics diverges.
 
     Where the config's style or command holds ranges, each episode draws its own (gaitlab.conditioning);
     `style` and `command` are the episode's, and `switch` changes them mid-episode. The observation
@@ -64,7 +73,7 @@ class CassieSineEnv(gym.Env):
         cfg = self.config
         self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
         self.data = mujoco.MjData(self.model)
-        self.layout = CassieLayout.of(self.model)
+        self.layout = RobotLayout.of(self.model, cfg.robot)
         self._weight = float(self.model.body_subtreemass[0] * np.linalg.norm(self.model.opt.gravity))  # N
         # Reset poses for phi0 = 0 and pi: the foot that swings first (the left at 0) stands behind.
         self._reset_qpos = tuple(self.layout.stepping_qpos(self.model, cfg.task.stepping_pose, left_behind)
@@ -76,9 +85,9 @@ class CassieSineEnv(gym.Env):
         self.command: np.ndarray
         self.task_style = cfg.style  # what each episode's style is drawn from; `follow_style` changes it
         self._draw_task()
-        self._nominal_targets = np.tile(np.asarray(cfg.robot.nominal_targets, dtype=float), 2)
+        self._nominal_targets = np.asarray(cfg.robot.nominal_targets, dtype=float)
         limit = cfg.robot.action_limit
-        self.action_space = gym.spaces.Box(-limit, limit, (ACTION_SIZE,), np.float32)
+        self.action_space = gym.spaces.Box(-limit, limit, (len(cfg.robot.motors),), np.float32)
         # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
         bound = np.finfo(np.float32).max
         self.observation_space = gym.spaces.Box(-bound, bound, (observation_size(cfg),), np.float32)
@@ -140,9 +149,9 @@ class CassieSineEnv(gym.Env):
                     loads[side] += force[0]  # the normal force, in the contact frame's first axis
         return loads / self._weight
 
-    def shin_angles(self) -> np.ndarray:
-        """[left, right] shin spring deflection (rad)."""
-        return self.data.qpos[self.layout.shin_qpos]
+    def spring_angles(self) -> np.ndarray:
+        """Deflections (rad) of the robot's springs (`robot.spring_joints`: Cassie's [left, right] shins)."""
+        return self.data.qpos[self.layout.spring_qpos]
 
     @property
     def time(self) -> float:
@@ -228,11 +237,13 @@ class CassieSineEnv(gym.Env):
         return self._renderer.render()
 
     def tracking_camera(self) -> mujoco.MjvCamera:
-        """A free camera 3 m from the pelvis, 15 degrees above it, that follows it."""
+        """A free camera 3 m from the pelvis (for Cassie; in proportion to another robot's legs), 15
+        degrees above it, that follows it."""
+        size = self.config.robot.leg_scale
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        camera.lookat[:] = self.pelvis_position() - [0.0, 0.0, 0.4]
-        camera.distance, camera.azimuth, camera.elevation = 3.0, 120.0, -15.0
+        camera.lookat[:] = self.pelvis_position() - [0.0, 0.0, 0.4 * size]
+        camera.distance, camera.azimuth, camera.elevation = 3.0 * size, 120.0, -15.0
         return camera
 
     def close(self):
@@ -260,7 +271,7 @@ class CassieSineEnv(gym.Env):
         self._instabilities = instability_count(self.data)
         self._sums = dict.fromkeys(("r_imitation_nominal", "r_imitation", "r_performance", "reward"), 0.0)
         self._target[:2] = self._path()
-        self._target[2] = self.config.task.nominal_pelvis_height
+        self._target[2] = self.config.robot.nominal_base_height
 
     def _path(self) -> np.ndarray:
         """[x, y] of the commanded path now: the command integrated from the start (m)."""
@@ -287,7 +298,7 @@ class CassieSineEnv(gym.Env):
         }
 
 
-def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+def finish_steps(envs: Sequence[SineGaitEnv], obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                                           list[dict[str, Any]]]:
     """The rest of a control step after each env's `advance`, for envs of one config and model.
 
@@ -322,12 +333,12 @@ def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.nda
     phase = reference.phase(time - phase_since, period, phase_then)
     target = np.empty((len(envs), 3))
     target[:, :2] = rows[:, 7:9] + command * (time - path_since)[:, None]  # the commanded path (eq. 9)
-    target[:, 2] = task.nominal_pelvis_height
+    target[:, 2] = cfg.robot.nominal_base_height
     if task.truncate_target:
         np.trunc(target, out=target)  # the authors build the target in an integer array, truncating it to whole metres
 
     unstable = (warnings[:, INSTABILITY_WARNINGS].sum(axis=1) != instabilities) | ~np.isfinite(qpos).all(axis=1)
-    low_or_high = ~((task.min_pelvis_height <= pelvis[:, 2]) & (pelvis[:, 2] <= task.max_pelvis_height))
+    low_or_high = ~((cfg.robot.min_base_height <= pelvis[:, 2]) & (pelvis[:, 2] <= cfg.robot.max_base_height))
     strayed = np.linalg.norm(pelvis - target, axis=-1) > task.tracking_radius + command_speed
     causes = np.select([unstable, low_or_high, strayed], [UNSTABLE, PELVIS_HEIGHT, TRACKING], "")
     terminated = causes != ""
@@ -342,7 +353,7 @@ def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.nda
                                 task.max_velocity_scale),
         reward.orientation_penalty(quaternion),
     )
-    regularization = reward.regularization(qpos[:, layout.shin_qpos])
+    regularization = reward.regularization(qpos[:, layout.spring_qpos])
     termination = reward.termination(terminated)
     total = reward.total(imitation, performance, regularization, termination, cfg.ablation)
 
@@ -367,10 +378,10 @@ def finish_steps(envs: Sequence[CassieSineEnv], obs: np.ndarray) -> tuple[np.nda
     return total, terminated, truncated, infos
 
 
-def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | None = None,
+def observe(envs: Sequence[SineGaitEnv], obs: np.ndarray, phase: np.ndarray | None = None,
             state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
-    """Writes each env's observation of its state now into the rows of `obs`: the paper's 43, then the
-    style's (`style.observed`) and the path offset's (`task.observe_path_offset`).
+    """Writes each env's observation of its state now into the rows of `obs`: the paper's (43 for
+    Cassie), then the style's (`style.observed`) and the path offset's (`task.observe_path_offset`).
 
     Args:
         phase: the envs' gait phases, where the caller has them; else each env's `phase`.
@@ -384,18 +395,21 @@ def observe(envs: Sequence[CassieSineEnv], obs: np.ndarray, phase: np.ndarray | 
                  np.stack([env.data.xpos[layout.pelvis_body] for env in envs]),
                  np.stack([env.data.xquat[layout.pelvis_body] for env in envs]))
     qpos, qvel, pelvis, quaternion = state
+    joints = len(layout.joint_qpos)
     obs[:, 0] = pelvis[:, 2]
     obs[:, 1:5] = quaternion
-    obs[:, 5:19] = qpos[:, layout.joint_qpos]
-    obs[:, 19:25] = qvel[:, layout.root_qvel]
-    obs[:, 25:39] = qvel[:, layout.joint_qvel]
-    obs[:, 39] = np.sin(phase)
-    obs[:, 40] = np.cos(phase)
-    obs[:, 41:43] = [env.command for env in envs]
-    end = OBS_SIZE
+    obs[:, 5:5 + joints] = qpos[:, layout.joint_qpos]
+    velocities = 5 + joints
+    obs[:, velocities:velocities + 6] = qvel[:, layout.root_qvel]
+    obs[:, velocities + 6:velocities + 6 + joints] = qvel[:, layout.joint_qvel]
+    phase_at = velocities + 6 + joints
+    obs[:, phase_at] = np.sin(phase)
+    obs[:, phase_at + 1] = np.cos(phase)
+    obs[:, phase_at + 2:phase_at + 4] = [env.command for env in envs]
+    end = robot_size = phase_at + 4
     if cfg.style.observed:
         end += conditioning.STYLE_OBSERVATION_SIZE
-        obs[:, OBS_SIZE:end] = [conditioning.style_observation(env.style) for env in envs]
+        obs[:, robot_size:end] = [conditioning.style_observation(env.style) for env in envs]
     if cfg.task.observe_path_offset:
         obs[:, end:end + PATH_OFFSET_SIZE] = np.array([env._path() for env in envs]) - pelvis[:, :2]
 
