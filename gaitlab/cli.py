@@ -120,6 +120,10 @@ def evaluate_run(
         "--off-grid", min=1, metavar="N",
         help="Like --grid, at N points drawn uniformly from the run's ranges (seed 0) instead of the grid; "
              "default folder RUN/eval/off_grid.", show_default=False)] = None,
+    robustness: Annotated[bool, typer.Option(
+        "--robustness", help="Run the fixed robustness protocol instead (kicks and held pelvis forces in 8 "
+                             "directions, friction, mass, latency, sensor noise; gaitlab.robustness) into "
+                             "robustness.csv, robustness.json and a figure.")] = False,
 ) -> None:
     """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
 
@@ -134,6 +138,17 @@ def evaluate_run(
         from gaitlab.evaluate import evaluate, overrides_folder
         from gaitlab.runs import RunPaths
 
+        if robustness:
+            if grid or off_grid or overrides or episodes or checkpoint:
+                raise GaitlabError("--robustness runs its fixed protocol on the run's own policy and config; "
+                                   "give it alone (with --out)")
+            from gaitlab import robustness as robustness_module
+
+            summary = robustness_module.report(run, out=out)
+            for line in robustness_module.summary_lines(summary):
+                print(line, file=sys.stderr)
+            print(out if out is not None else RunPaths(run).eval)
+            return
         if grid or off_grid:
             if grid and off_grid:
                 raise GaitlabError("--grid and --off-grid each choose the points; give one")

@@ -174,7 +174,7 @@ def episode_records(env: SineGaitEnv, policy: BasePolicy, seed: int,
     obs, _ = env.reset(seed=seed)
     pending = sorted(switches, key=lambda switch: switch[0])
     done = False
-    with _one_torch_thread():
+    with one_torch_thread():
         while not done:
             while pending and env.time >= pending[0][0] - 1e-9:
                 env.switch(*conditioning.with_values(env.style, env.command, pending.pop(0)[1]))
@@ -182,11 +182,11 @@ def episode_records(env: SineGaitEnv, policy: BasePolicy, seed: int,
             action, _ = policy.predict(obs, deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
-            yield _record(env, info)
+            yield step_record(env, info)
 
 
 @contextlib.contextmanager
-def _one_torch_thread() -> Iterator[None]:
+def one_torch_thread() -> Iterator[None]:
     """One observation per step is too small to split over threads: with torch's default (all
     cores), two evaluations side by side on 2 cores ran 16 times slower (docs/performance.md)."""
     threads = torch.get_num_threads()
@@ -197,7 +197,7 @@ def _one_torch_thread() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
-def _record(env: SineGaitEnv, info: dict[str, Any]) -> dict[str, Any]:
+def step_record(env: SineGaitEnv, info: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {"step": round(env.time / env.control_period), "t": env.time, "phase": info["phase"]}
     per_foot = {"h_ref": info["h_ref"], "h_foot": info["h_foot"], "v_foot": env.foot_vertical_velocities(),
                 "contact": env.foot_contacts(), "load": env.foot_loads()}

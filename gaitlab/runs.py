@@ -35,6 +35,7 @@ STUDY_FILE = "study.yaml"  # marks a study folder (gaitlab sweep) and holds its 
 # The files of an evaluation folder (RUN/eval by default), written by gaitlab.evaluate.
 EVAL_STEPS, EVAL_METRICS, EVAL_CONFIG = "steps.parquet", "metrics.json", "eval_config.yaml"
 EVAL_GRID, EVAL_GRID_SOURCE = "grid.csv", "grid.json"  # gaitlab eval --grid: the table, and what it evaluated
+EVAL_ROBUSTNESS = "robustness"  # gaitlab eval --robustness: RUN/eval/robustness.csv, .json and the figure
 EVAL_OFF_GRID = "off_grid"  # gaitlab eval --off-grid N: RUN/eval/off_grid/grid.csv of points drawn off the grid
 BEST_EVALUATION = "evaluation.json"  # beside best/'s model.zip and config.yaml: the evaluation that chose it
 

@@ -15,7 +15,8 @@ from gaitlab import config as config_module
 from gaitlab import style_map
 from gaitlab.errors import GaitlabError
 from gaitlab.plots.curves import EVALUATION_PANELS, LEARNING_CURVES, PROGRESS_SAMPLES
-from gaitlab.runs import EVAL_GRID, EVAL_METRICS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv, read_status
+from gaitlab.runs import (EVAL_GRID, EVAL_METRICS, EVAL_ROBUSTNESS, EVAL_STEPS, STUDY_FILE, RunPaths, read_csv,
+                          read_status)
 from gaitlab.schema import Config
 
 SHIPPED = "policy"  # the state of a folder with a model but no run status: a shipped policy
@@ -35,6 +36,7 @@ class RunData:
     metrics: Optional[dict[str, Any]]  # eval/metrics.json
     evaluations: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)  # eval.csv; may be empty
     grid: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)  # eval/grid.csv; may be empty
+    robustness: Optional[dict[str, Any]] = None  # eval/robustness.json (gaitlab eval --robustness)
 
     @property
     def seed(self) -> int:
@@ -97,7 +99,8 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
     # A shipped policy (assets/policies/NAME) has a model but no status of a run in progress.
     state = str(status.get("state", SHIPPED if paths.model.is_file() else ""))
-    return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations, grid)
+    return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations, grid,
+                   _read_json(paths.eval / f"{EVAL_ROBUSTNESS}.json", "robustness columns"))
 
 
 def _read_log(path: Path, figures: str, needed: Sequence[str]) -> pd.DataFrame:
@@ -128,6 +131,17 @@ def _read_evaluation(paths: RunPaths) -> tuple[Optional[pd.DataFrame], Optional[
         _warn(f"{paths.eval}: evaluation left out: {str(error).splitlines()[0]}")
         return None, None
     return steps, result
+
+
+def _read_json(path: Path, what: str) -> Optional[dict[str, Any]]:
+    """A JSON file of the run, or None (after one warning line naming `what` is left out) when unreadable."""
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        _warn(f"{path}: {what} left out: {str(error).splitlines()[0]}")
+        return None
 
 
 def _warn(message: str) -> None:

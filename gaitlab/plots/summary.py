@@ -12,10 +12,14 @@ import pandas as pd
 from gaitlab import criteria, metrics
 from gaitlab.plots.comparisons import Comparison
 
+# From eval/robustness.json (gaitlab eval --robustness), blank without one: the share of all kicks
+# survived, and over the directions the least and the median of the largest kick (m/s) and force (N)
+# survived at every phase.
+ROBUSTNESS_COLUMNS = ("kicks_survived", "largest_kick_least", "largest_force_least", "largest_force_median")
 STYLE_SUMMARY_COLUMNS = ("run", "comparison", "seed", "state", "samples", "train_hours", "samples_to_300",
                          "hours_to_300", "samples_to_walk", "hours_to_walk", "walks_at_end", "samples_to_style",
                          "hours_to_style", "in_style_at_end", "eval_episodes",
-                         *metrics.METRIC_KEYS)
+                         *metrics.METRIC_KEYS, *ROBUSTNESS_COLUMNS)
 
 
 def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
@@ -50,8 +54,23 @@ def summary_table(groups: Sequence[Comparison], root: Path) -> pd.DataFrame:
                 "in_style_at_end": bool(styled.iloc[-1]) if len(styled) else None,
                 "eval_episodes": len(run.metrics["episodes"]) if run.metrics else None,
                 **{key: mean.get(key) for key in metrics.METRIC_KEYS},
+                **robustness_columns(run.robustness),
             })
     return pd.DataFrame(rows, columns=list(STYLE_SUMMARY_COLUMNS))
+
+
+def robustness_columns(robustness: dict[str, Any] | None) -> dict[str, float | None]:
+    """ROBUSTNESS_COLUMNS of a robustness.json (all None without one)."""
+    if not robustness:
+        return dict.fromkeys(ROBUSTNESS_COLUMNS)
+    directions = robustness["by_direction"].values()
+    kicks = [d["kick"] for d in directions if "kick" in d]
+    forces = [d["force"] for d in directions if "force" in d]
+    shares = list(robustness["kick_survival"].values())
+    return {"kicks_survived": float(np.mean(shares)) if shares else None,
+            "largest_kick_least": min(kicks, default=None),
+            "largest_force_least": min(forces, default=None),
+            "largest_force_median": float(np.median(forces)) if forces else None}
 
 
 def summary_markdown(table: pd.DataFrame) -> str:
