@@ -7,6 +7,7 @@ defaults:
   - ppo: stable                 # gaitlab's recipe; ppo=paper sim=paper is the paper's algorithm exactly
   - sim: fast
   - robot: cassie
+  - dynamics: nominal            # dynamics=randomized: domain randomization and pushes (docs/robustness.md)
   - _self_
 
 task:

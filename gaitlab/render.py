@@ -142,7 +142,7 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
     env = gaitlab.make_env(cfg)
-    from gaitlab.envs.biped import open_renderer
+    from gaitlab.envs.renderer import open_renderer
 
     renderer = open_renderer(env.model)
     try:

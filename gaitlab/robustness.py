@@ -30,6 +30,7 @@ from stable_baselines3.common.policies import BasePolicy
 from gaitlab import config as config_module
 from gaitlab import criteria, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv, observation_size
+from gaitlab.envs.dynamics import noise_amplitudes
 from gaitlab.envs.robot import build_model
 from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, step_record
 from gaitlab.figures import save_figure
@@ -56,14 +57,8 @@ class Protocol:
     frictions: tuple[float, ...] = (0.3, 0.4, 0.6, 0.8, 1.0, 1.2, 1.5)
     mass_scales: tuple[float, ...] = (0.8, 0.9, 1.0, 1.1, 1.2)
     latencies: tuple[int, ...] = (0, 1, 2)  # control steps
-    noise_levels: tuple[float, ...] = (0.0, 1.0, 2.0)  # times NOISE
+    noise_levels: tuple[float, ...] = (0.0, 1.0, 2.0)  # times gaitlab.envs.dynamics.NOISE
     walk_seconds: float = 10.0  # length of a whole-episode condition
-
-
-# Uniform observation noise at level 1, per channel (legged_gym's, legged_robot_config.py l. 166-175):
-# rad, rad/s and m/s; the pelvis height and quaternion get gravity's 0.05, the phase and command none.
-NOISE = {"height": 0.05, "quaternion": 0.05, "joint_position": 0.01, "linear_velocity": 0.1,
-         "angular_velocity": 0.2, "joint_velocity": 1.5}
 
 
 def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | None = None,
@@ -71,7 +66,8 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     """Runs `protocol` on a run's policy; writes robustness.csv (one row per trial), robustness.json
     (`summarize`) and robustness.png/pdf (`figure`) into `out` (default RUN/eval) and returns the summary."""
     paths = open_run(run)
-    cfg = config_module.load(paths.config, ["task.tracking_radius=1000.0"])  # only falls end an episode
+    # The nominal model (a randomized run's too), where only falls end an episode.
+    cfg = config_module.load(paths.config, ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
     policy, _ = policies.load(paths.root, cfg.train.device)
     policies.check_fits(policy, observation_size(cfg))
     jobs = _jobs(cfg, protocol)
@@ -188,7 +184,7 @@ def walking(cfg: Config, policy: BasePolicy, protocol: Protocol, friction: float
         mass_scale: every body's mass and inertia times this.
         latency: control steps between the policy's action and its PD targets (before the first
             action arrives, the nominal targets).
-        noise_level: uniform noise on each observation channel, NOISE times this.
+        noise_level: uniform noise on each observation channel, gaitlab.envs.dynamics.NOISE times this.
     """
     steps = round(protocol.walk_seconds / cfg.sim.control_period)
     env = SineGaitEnv(config_module.from_container(config_module.to_container(cfg), [f"task.episode_steps={steps}"]))
@@ -196,7 +192,7 @@ def walking(cfg: Config, policy: BasePolicy, protocol: Protocol, friction: float
         env.model.geom_friction[:, 0] = friction
     env.model.body_mass[:] *= mass_scale
     env.model.body_inertia[:] *= mass_scale
-    amplitude = noise_level * noise_amplitudes(env)
+    amplitude = noise_level * noise_amplitudes(env.layout, env.observation_space.shape[0])
     rng = np.random.default_rng(0)
     queue = [np.zeros(env.action_space.shape)] * latency
     records = []
@@ -214,15 +210,6 @@ def walking(cfg: Config, policy: BasePolicy, protocol: Protocol, friction: float
     result = metrics.summarize(pd.DataFrame(records, columns=list(STEP_COLUMNS)))
     return {"survived": result["episodes"][0]["survival_steps"] >= steps,
             "walks": criteria.walks(result, steps), "velocity_error": result["mean"]["velocity_error"]}
-
-
-def noise_amplitudes(env: SineGaitEnv) -> np.ndarray:
-    """Per observation: its channel's NOISE amplitude (0 for the phase, the command and what follows)."""
-    joints = len(env.layout.joint_qpos)
-    channels = [("height", 1), ("quaternion", 4), ("joint_position", joints), ("linear_velocity", 3),
-                ("angular_velocity", 3), ("joint_velocity", joints)]
-    amplitude = np.concatenate([np.full(size, NOISE[name]) for name, size in channels])
-    return np.pad(amplitude, (0, env.observation_space.shape[0] - len(amplitude)))
 
 
 def summarize(table: pd.DataFrame, protocol: Protocol) -> dict[str, Any]:

@@ -11,7 +11,7 @@ from typing import Any, Optional
 
 from omegaconf import MISSING
 
-GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot")
+GROUPS = ("style", "command", "ablation", "ppo", "sim", "robot", "dynamics")
 
 
 # A style or command value is a number (fixed, as in the paper) or a range [low, high] that each
@@ -166,6 +166,28 @@ class RobotConfig:
 
 
 @dataclass
+class DynamicsConfig:
+    """Domain randomization (conf/dynamics, gaitlab.envs.dynamics): each range [low, high] is drawn
+    uniformly per episode from the env's seeded RNG; None leaves that quantity nominal. The defaults
+    are the nominal model, also for configs saved before this group existed."""
+
+    name: str = "nominal"
+    friction: Optional[list[float]] = None  # every geom's sliding friction
+    mass_scale: Optional[list[float]] = None  # every body's mass and inertia, times
+    payload: Optional[list[float]] = None  # kg added to the base body
+    com_offset: Optional[float] = None  # m: the base body's centre of mass moved by U(-x, x) per axis
+    damping_scale: Optional[list[float]] = None  # every joint's damping, times
+    gain_scale: Optional[list[float]] = None  # the PD law's kp and kd (of all motors at once), times
+    encoder_offset: Optional[float] = None  # rad: each observed joint's position read off by U(-x, x)
+    latency: Optional[list[int]] = None  # physics substeps [fewest, most] before new PD targets act
+    observation_noise: float = 0.0  # uniform noise per observation channel, times legged_gym's level
+    push_interval: Optional[list[float]] = None  # s between pushes
+    push_velocity: Optional[list[float]] = None  # m/s: a push changes the pelvis's horizontal velocity by this
+    push_force: Optional[list[float]] = None  # N: ... or holds a horizontal pelvis force this large
+    push_duration: float = 0.2  # s that a push force is held
+
+
+@dataclass
 class TaskConfig:
     episode_steps: int = MISSING
     tracking_radius: float = MISSING  # m
@@ -208,6 +230,7 @@ class Config:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
+    dynamics: DynamicsConfig = field(default_factory=DynamicsConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     run: RunConfig = field(default_factory=RunConfig)

@@ -41,7 +41,7 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/std"]
 CHECKPOINTS_KEPT = 3
 TENSORBOARD_FOLDER = "tensorboard"
-ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # config.ACTIVATIONS
+ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # gaitlab.rules.ACTIVATIONS
 # torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
 ADAM_KERNEL = {"fused": True}
 
@@ -62,17 +62,17 @@ def train(cfg: Config) -> RunPaths:
 
 
 def run_name(cfg: Config) -> str:
-    """<style>-<command>-<ablation>[-<ppo>][-sim_<sim>]-seed<k>[-<key><value>...]-<timestamp>: what the run
-    is; the ppo and sim options only when they are not the defaults, then the KEY=VALUE overrides."""
+    """<style>-<command>-<ablation>[-ppo_<ppo>][-sim_<sim>][-robot_<robot>][-dynamics_<dynamics>]-seed<k>
+    [-<key><value>...]-<timestamp>: what the run is; those options only when they are not the defaults,
+    then the KEY=VALUE overrides."""
     defaults = config_module.compose([])
     compared = config_module.experiment(cfg, seed=False)
     changed = {key: value for key, value in config_module.overrides_of(cfg).items() if key in compared}
     short = [f"{key.rsplit('.', 1)[-1]}{_short_value(value)}".replace("/", "_").replace(" ", "")
              for key, value in changed.items()]
-    ppo = [] if cfg.ppo.name == defaults.ppo.name else [f"ppo_{cfg.ppo.name}"]
-    sim = [] if cfg.sim.name == defaults.sim.name else [f"sim_{cfg.sim.name}"]
-    return new_run_name([cfg.style.name, cfg.command.name, cfg.ablation.name, *ppo, *sim, f"seed{cfg.train.seed}",
-                         *short])
+    options = [f"{group}_{getattr(cfg, group).name}" for group in ("ppo", "sim", "robot", "dynamics")
+               if getattr(cfg, group).name != getattr(defaults, group).name]
+    return new_run_name([cfg.style.name, cfg.command.name, cfg.ablation.name, *options, f"seed{cfg.train.seed}", *short])
 
 
 def _short_value(value) -> str:

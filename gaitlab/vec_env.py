@@ -27,8 +27,8 @@ class ThreadedVecEnv(VecEnv):
 
     def __init__(self, envs: Sequence[SineGaitEnv], threads: int | None = None):
         self.envs = list(envs)
-        if any(env.config != self.envs[0].config or env.model is not self.envs[0].model for env in self.envs):
-            raise ValueError("a ThreadedVecEnv steps envs of one config and one compiled model (finish_steps)")
+        if any(env.config != self.envs[0].config for env in self.envs):
+            raise ValueError("a ThreadedVecEnv steps envs of one config (finish_steps)")
         super().__init__(len(self.envs), self.envs[0].observation_space, self.envs[0].action_space)
         self.threads = max(1, min(threads or default_threads(), self.num_envs))
         bounds = np.linspace(0, self.num_envs, self.threads + 1).round().astype(int)
@@ -42,7 +42,7 @@ class ThreadedVecEnv(VecEnv):
 
     @classmethod
     def from_config(cls, cfg: Config, n_envs: int, threads: int | None = None) -> "ThreadedVecEnv":
-        """`n_envs` envs sharing one compiled model."""
+        """`n_envs` envs sharing one compiled model (each its own copy where the dynamics draw the model's)."""
         model = build_model(cfg.robot, cfg.sim)
         return cls([SineGaitEnv(cfg, model=model) for _ in range(n_envs)], threads)
 

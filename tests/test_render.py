@@ -19,18 +19,18 @@ needs_gl = pytest.mark.skipif(
 
 @needs_gl
 def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
-    from gaitlab.envs import biped  # after render() has settled MUJOCO_GL
+    from gaitlab.envs import renderer  # after render() has settled MUJOCO_GL
 
     # This process has imported MuJoCo (the fixtures trained), so render runs in a child process.
     files = render.render(tiny_run, overrides=["task.episode_steps=6"])
     video, *snapshots = files
     assert video == tiny_run / "render" / "episode.mp4" and video.stat().st_size > 0
     frames = iio.imread(video)
-    assert frames.shape == (6, biped.FRAME_HEIGHT, biped.FRAME_WIDTH, 3) and frames.std() > 0
+    assert frames.shape == (6, renderer.FRAME_HEIGHT, renderer.FRAME_WIDTH, 3) and frames.std() > 0
     assert 1 <= len(snapshots) <= render.MAX_SNAPSHOTS
     for snapshot in snapshots:
         assert snapshot.name.startswith("left_foot_peak_t") and snapshot.parent == video.parent
-        assert iio.imread(snapshot).shape == (biped.FRAME_HEIGHT, biped.FRAME_WIDTH, 3)
+        assert iio.imread(snapshot).shape == (renderer.FRAME_HEIGHT, renderer.FRAME_WIDTH, 3)
 
 
 @needs_gl

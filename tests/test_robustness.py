@@ -15,6 +15,7 @@ import pytest
 from gaitlab import robustness
 from gaitlab.config import compose
 from gaitlab.envs.biped import SineGaitEnv
+from gaitlab.envs.dynamics import noise_amplitudes
 
 PAPER_FORWARD = Path(__file__).resolve().parents[1] / "assets" / "policies" / "paper-forward"
 
@@ -45,7 +46,7 @@ def test_a_push_holds_its_force_on_the_pelvis_for_its_duration_only(env):
 
 
 def test_noise_reaches_the_state_channels_and_not_the_phase_or_the_command(env):
-    amplitude = robustness.noise_amplitudes(env)
+    amplitude = noise_amplitudes(env.layout, env.observation_space.shape[0])
     assert amplitude.shape == env.observation_space.shape
     assert amplitude[0] == 0.05 and amplitude[5] == 0.01 and amplitude[19] == 0.1 and amplitude[22] == 0.2
     assert amplitude[25] == 1.5 and not amplitude[39:].any()  # phase 39-40, command 41-42

@@ -88,5 +88,5 @@ def test_returned_arrays_are_not_reused_between_steps(model):
 
 def test_envs_of_different_configs_are_refused(model):
     envs = [SineGaitEnv(compose(["sim=paper"]), model=model), SineGaitEnv(compose(["sim=paper", "command=lateral"]), model=model)]
-    with pytest.raises(ValueError, match="one config and one compiled model"):
+    with pytest.raises(ValueError, match="steps envs of one config"):
         ThreadedVecEnv(envs, threads=1)

@@ -3,9 +3,9 @@ foot-height reference."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
-import os
 from typing import Any, Sequence
 
 import gymnasium as gym
@@ -14,7 +14,8 @@ import numpy as np
 
 from gaitlab import conditioning, reference, reward
 from gaitlab.config import compose
-from gaitlab.errors import GaitlabError, first_line
+from gaitlab.envs.dynamics import Randomizer, changes_model, is_nominal
+from gaitlab.envs.renderer import open_renderer
 from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, instability_count
 from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
 
@@ -72,6 +73,8 @@ class SineGaitEnv(gym.Env):
         self.config = config if config is not None else compose(overrides or [])
         cfg = self.config
         self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
+        if changes_model(cfg.dynamics):  # each env draws its own physics (gaitlab.envs.dynamics)
+            self.model = copy.deepcopy(self.model)
         self.data = mujoco.MjData(self.model)
         self.layout = RobotLayout.of(self.model, cfg.robot)
         self._weight = float(self.model.body_subtreemass[0] * np.linalg.norm(self.model.opt.gravity))  # N
@@ -91,6 +94,9 @@ class SineGaitEnv(gym.Env):
         # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
         bound = np.finfo(np.float32).max
         self.observation_space = gym.spaces.Box(-bound, bound, (observation_size(cfg),), np.float32)
+        self._randomizer = (None if is_nominal(cfg.dynamics)
+                            else Randomizer(cfg.dynamics, self.model, self.layout, observation_size(cfg)))
+        self._episode_dynamics = self._randomizer.unchanged() if self._randomizer else None  # until the first reset
         self._target = np.zeros(3)
         self._renderer: mujoco.Renderer | None = None
         self._begin_episode(0.0)
@@ -203,6 +209,8 @@ class SineGaitEnv(gym.Env):
     def reset_into(self, obs: np.ndarray, seed: int | None = None) -> dict[str, Any]:
         """`reset` that writes the observation into `obs` (no allocation for vector envs)."""
         super().reset(seed=seed)
+        if self._randomizer:
+            self._episode_dynamics = self._randomizer.draw(self.model, self.np_random)
         mujoco.mj_resetData(self.model, self.data)
         # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
         right_first = int(self.np_random.integers(2))
@@ -225,8 +233,16 @@ class SineGaitEnv(gym.Env):
         """The physics of one control step: the PD targets of `action`, then `mj_step(nstep=substeps)`.
         `finish_steps` does the rest of the step (a vector env, for all its envs at once)."""
         limit = self.config.robot.action_limit
-        self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets + np.clip(action, -limit, limit)
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        targets = self._nominal_targets + np.clip(action, -limit, limit)
+        if self._randomizer:  # a push, then the last targets for the latency's substeps
+            episode = self._episode_dynamics
+            self._randomizer.push(self.data, episode, self.time, self.control_period, self.np_random)
+            if episode.latency:
+                mujoco.mj_step(self.model, self.data, nstep=min(episode.latency, self.substeps))
+        self.data.ctrl[self.layout.motor_actuators] = targets
+        late = min(self._episode_dynamics.latency, self.substeps) if self._randomizer else 0
+        if late < self.substeps:
+            mujoco.mj_step(self.model, self.data, nstep=self.substeps - late)
         mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
         self._steps += 1
 
@@ -412,22 +428,7 @@ def observe(envs: Sequence[SineGaitEnv], obs: np.ndarray, phase: np.ndarray | No
         obs[:, robot_size:end] = [conditioning.style_observation(env.style) for env in envs]
     if cfg.task.observe_path_offset:
         obs[:, end:end + PATH_OFFSET_SIZE] = np.array([env._path() for env in envs]) - pelvis[:, :2]
-
-
-FRAME_HEIGHT, FRAME_WIDTH = 480, 640  # px; MuJoCo's default offscreen buffer
-
-
-def open_renderer(model: mujoco.MjModel) -> mujoco.Renderer:
-    """MuJoCo's offscreen renderer, or one line saying which OpenGL backend to set.
-
-    MuJoCo picks its backend (MUJOCO_GL) when it is first imported, so a library user on a machine
-    without a display has to set it before importing anything that imports MuJoCo.
-    """
-    try:
-        return mujoco.Renderer(model, height=FRAME_HEIGHT, width=FRAME_WIDTH)
-    except Exception as error:  # the GL backends raise a variety of errors
-        backend = os.environ.get("MUJOCO_GL", "(unset: glfw)")
-        raise GaitlabError(f"MuJoCo could not open an OpenGL context (MUJOCO_GL={backend}: "
-                           f"{first_line(error)}); without a "
-                           "display, install OSMesa (libosmesa6) and set MUJOCO_GL=osmesa (or egl) before Python "
-                           "imports mujoco") from None
+    for i, env in enumerate(envs):  # what the robot's sensors get wrong (gaitlab.envs.dynamics)
+        if env._randomizer:
+            obs[i, 5:5 + joints] += env._episode_dynamics.encoder_offsets
+            obs[i] += env.np_random.uniform(-1.0, 1.0, obs.shape[1]) * env._randomizer.noise

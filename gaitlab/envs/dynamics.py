@@ -1,0 +1,119 @@
+"""Domain randomization (conf/dynamics): what each episode draws from the env's seeded RNG, and the
+pushes during an episode. With `dynamics=nominal` nothing here draws or changes anything."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from gaitlab.envs.robot import RobotLayout
+from gaitlab.schema import DynamicsConfig
+
+# Uniform observation noise at level 1, per channel (legged_gym, legged_robot_config.py l. 166-175):
+# rad, rad/s and m/s; the pelvis height and quaternion get gravity's 0.05, the phase and command none.
+NOISE = {"height": 0.05, "quaternion": 0.05, "joint_position": 0.01, "linear_velocity": 0.1,
+         "angular_velocity": 0.2, "joint_velocity": 1.5}
+# The model arrays that a draw changes, restored from the nominal copy before each draw.
+MODEL_FIELDS = ("geom_friction", "body_mass", "body_inertia", "body_ipos", "dof_damping", "actuator_gainprm",
+                "actuator_biasprm")
+MODEL_KEYS = ("friction", "mass_scale", "payload", "com_offset", "damping_scale", "gain_scale")
+
+
+def changes_model(dynamics: DynamicsConfig) -> bool:
+    """Whether episodes draw model parameters, so that each env needs its own copy of the model."""
+    return any(getattr(dynamics, key) is not None for key in MODEL_KEYS)
+
+
+def is_nominal(dynamics: DynamicsConfig) -> bool:
+    """Whether nothing is drawn and nothing pushes: the env is the paper's, draw for draw."""
+    return (not changes_model(dynamics) and dynamics.encoder_offset is None and dynamics.latency is None
+            and not dynamics.observation_noise and dynamics.push_interval is None)
+
+
+def noise_amplitudes(layout: RobotLayout, size: int) -> np.ndarray:
+    """Per observation (of `size`): its channel's NOISE amplitude; 0 for the phase, the command and what follows."""
+    joints = len(layout.joint_qpos)
+    channels = [("height", 1), ("quaternion", 4), ("joint_position", joints), ("linear_velocity", 3),
+                ("angular_velocity", 3), ("joint_velocity", joints)]
+    amplitude = np.concatenate([np.full(count, NOISE[name]) for name, count in channels])
+    return np.pad(amplitude, (0, size - len(amplitude)))
+
+
+@dataclass
+class Episode:
+    """What one episode drew beyond the model: encoder offsets (rad, per observed joint), the latency
+    (physics substeps) and the time of the next push (s; inf: none)."""
+
+    encoder_offsets: np.ndarray
+    latency: int
+    next_push: float
+    push_left: float = 0.0  # s that the current push force is still held
+
+
+class Randomizer:
+    """Draws an episode's dynamics into an env's own model; keeps the nominal values to draw from."""
+
+    def __init__(self, dynamics: DynamicsConfig, model: mujoco.MjModel, layout: RobotLayout, observation_size: int):
+        self.dynamics = dynamics
+        self.layout = layout
+        self.nominal = {name: getattr(model, name).copy() for name in MODEL_FIELDS}
+        self.noise = dynamics.observation_noise * noise_amplitudes(layout, observation_size)
+
+    def unchanged(self) -> Episode:
+        """An episode that draws nothing: no offsets, no latency, no push."""
+        return Episode(np.zeros(len(self.layout.joint_qpos)), 0, math.inf)
+
+    def draw(self, model: mujoco.MjModel, rng: np.random.Generator) -> Episode:
+        """Sets the model's parameters for an episode (from the nominal ones) and returns the rest."""
+        d, base = self.dynamics, self.layout.pelvis_body
+        for name, values in self.nominal.items():
+            getattr(model, name)[:] = values
+        if d.friction is not None:
+            model.geom_friction[:, 0] = rng.uniform(*d.friction)
+        if d.mass_scale is not None:
+            scale = rng.uniform(*d.mass_scale, size=model.nbody)
+            model.body_mass[:] *= scale
+            model.body_inertia[:] *= scale[:, None]
+        if d.payload is not None:
+            model.body_mass[base] = max(model.body_mass[base] + rng.uniform(*d.payload), 1e-3)
+        if d.com_offset is not None:
+            model.body_ipos[base] += rng.uniform(-d.com_offset, d.com_offset, 3)
+        if d.damping_scale is not None:
+            model.dof_damping[:] *= rng.uniform(*d.damping_scale, size=model.nv)
+        if d.gain_scale is not None:
+            motors = self.layout.motor_actuators
+            scale = rng.uniform(*d.gain_scale)
+            model.actuator_gainprm[motors, 0] *= scale
+            model.actuator_biasprm[motors, 1:3] *= scale
+        offsets = (rng.uniform(-d.encoder_offset, d.encoder_offset, len(self.layout.joint_qpos))
+                   if d.encoder_offset is not None else np.zeros(len(self.layout.joint_qpos)))
+        latency = int(rng.integers(d.latency[0], d.latency[1] + 1)) if d.latency is not None else 0
+        return Episode(offsets, latency, self.next_push(0.0, rng))
+
+    def next_push(self, now: float, rng: np.random.Generator) -> float:
+        d = self.dynamics
+        return now + rng.uniform(*d.push_interval) if d.push_interval is not None else math.inf
+
+    def push(self, data: mujoco.MjData, episode: Episode, now: float, control_period: float,
+             rng: np.random.Generator) -> None:
+        """Before a control step's physics: starts a push when one is due (a kick of the pelvis's
+        horizontal velocity, or a held force), and ends a held force when its time is up."""
+        d, base = self.dynamics, self.layout.pelvis_body
+        if episode.push_left > 0:
+            episode.push_left -= control_period
+            if episode.push_left <= 1e-9:
+                data.xfrc_applied[base, :3] = 0.0
+        if now + 1e-9 < episode.next_push:
+            return
+        angle = rng.uniform(0, 2 * math.pi)
+        direction = np.array([math.cos(angle), math.sin(angle)])
+        if d.push_force is not None:
+            data.xfrc_applied[base, :2] = rng.uniform(*d.push_force) * direction
+            episode.push_left = d.push_duration
+        else:
+            start = self.layout.root_qvel.start
+            data.qvel[start:start + 2] += rng.uniform(*d.push_velocity) * direction
+        episode.next_push = self.next_push(now, rng)

@@ -1,0 +1,125 @@
+"""What the config's types cannot check (`RULES`), one rule per line, and `validate`, which applies
+them: each broken rule is one line, "key=value: what is allowed"."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+from gaitlab.errors import ConfigError
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
+
+
+def _positive(value: Any, cfg: "Config") -> bool:
+    return value > 0
+
+
+def _positive_or_null(value: Any, cfg: "Config") -> bool:
+    return value is None or value > 0
+
+
+ACTIVATIONS = ("relu", "tanh", "elu")
+
+def _one_per_motor(value: Any, cfg: "Config") -> bool:
+    return value is None or len(value) == len(cfg.robot.motors)
+
+
+def _a_pair(value: Any, cfg: "Config") -> bool:
+    return len(value) == 2
+
+# What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
+# a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
+RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config], str]"], ...] = (
+    ("style.clearance", lambda value, cfg: bounds(value)[0] > 0, "must be > 0 (m)"),
+    ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
+     "must be in [0, 1): dh must stay below h"),
+    ("sim.timestep", _positive, "must be > 0 (s)"),
+    ("sim.control_period", lambda value, cfg: value >= cfg.sim.timestep, "must be >= sim.timestep"),
+    ("sim.control_period", lambda value, cfg: math.isclose(cfg.sim.substeps * cfg.sim.timestep, value, rel_tol=1e-6),
+     lambda cfg: f"must be a whole number of sim.timestep={cfg.sim.timestep}"),
+    ("style.period", lambda value, cfg: bounds(value)[0] >= 2 * cfg.sim.control_period,
+     lambda cfg: f"must be > 0 and at least two control steps ({2 * cfg.sim.control_period:g} s)"),
+    ("task.resample_every", _positive_or_null,
+     "must be a positive number of control steps, or null for once per episode"),
+    ("task.stepping_pose", lambda value, cfg: 0 <= value <= 0.4, "must be in [0, 0.4] rad of hip pitch (0: the standing pose)"),
+    ("task.max_velocity_scale", _positive_or_null, "must be a positive speed in m/s, or null for the paper's scale"),
+    ("task.episode_steps", _positive, "must be a positive integer"),
+    *((f"train.{key}", _positive, "must be a positive integer") for key in ("total_timesteps", "n_envs", "checkpoint_every")),
+    ("train.eval_episodes", lambda value, cfg: value >= 0, "must be >= 0"),
+    ("train.eval_every", lambda value, cfg: value >= 0, "must be >= 0 (0 = no evaluations)"),
+    ("train.eval_episodes_during", _positive, "must be a positive integer"),
+    ("train.stop_after_in_style", _positive_or_null, "must be a positive integer, or null to train to train.total_timesteps"),
+    ("train.stop_after_in_style", lambda value, cfg: not value or cfg.train.eval_every > 0,
+     "needs evaluations during training (train.eval_every > 0)"),
+    *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
+    *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
+    ("ppo.desired_kl", _positive_or_null, "must be > 0, or null for the paper's constant learning rate"),
+    ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
+    ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),
+    ("ppo.std_floor", _positive_or_null, "must be > 0, or null for no floor"),
+    ("ppo.style_curriculum", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] < value[1]),
+     "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout"),
+    ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
+    ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
+    *((f"robot.{key}", _one_per_motor, lambda cfg: f"needs one number per motor ({len(cfg.robot.motors)}: robot.motors)")
+      for key in ("kp", "kd", "nominal_targets", "torque_limits")),
+    *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
+    ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
+    ("robot.min_base_height", lambda value, cfg: 0 <= value < cfg.robot.max_base_height, "must be >= 0 and below robot.max_base_height"),
+    ("robot.leg_scale", _positive, "must be > 0"),
+    *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),
+       "must be [low, high] with 0 <= low <= high, or null for the nominal value")
+      for key in ("friction", "mass_scale", "damping_scale", "gain_scale", "latency", "push_interval", "push_velocity",
+                  "push_force")),
+    ("dynamics.payload", lambda value, cfg: value is None or (len(value) == 2 and value[0] <= value[1]),
+     "must be [low, high] kg, or null for none"),
+    *((f"dynamics.{key}", lambda value, cfg: value is None or value >= 0, "must be >= 0, or null for none")
+      for key in ("com_offset", "encoder_offset")),
+    ("dynamics.observation_noise", lambda value, cfg: value >= 0, "must be >= 0 (times legged_gym's level; 0: none)"),
+    ("dynamics.push_interval", lambda value, cfg: value is None or value[0] > 0, "must be > 0 s apart"),
+    ("dynamics.push_interval", lambda value, cfg: value is None or (cfg.dynamics.push_velocity is None) != (cfg.dynamics.push_force is None),
+     "needs one of dynamics.push_velocity (kicks) and dynamics.push_force (held forces)"),
+    ("robot.mjcf", lambda value, cfg: value is None or Path(value).is_file(), "must be an existing MJCF file"),
+)
+
+
+def validate(cfg: Config) -> None:
+    """Checks what the schema's types cannot (RULES): ranges, finiteness, the robot model's existence."""
+    for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
+        for key in keys:
+            _check_value(f"{section}.{key}", getattr(getattr(cfg, section), key))
+    for key, check, allowed in RULES:
+        value = _value_at(cfg, key)
+        _require(check(value, cfg), key, list(value) if isinstance(value, (list, tuple)) else value,
+                 allowed(cfg) if callable(allowed) else allowed)
+    if cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl:
+        raise ConfigError(f"ppo.learning_rate_half_life={cfg.ppo.learning_rate_half_life} and ppo.desired_kl="
+                          f"{cfg.ppo.desired_kl} both set the learning rate; set one of them to null")
+
+
+def _value_at(cfg: Config, key: str) -> Any:
+    """The value at a dotted key, e.g. ``_value_at(cfg, "ppo.policy_kwargs.activation_fn")``."""
+    value: Any = cfg
+    for part in key.split("."):
+        value = getattr(value, part)
+    return value
+
+
+def _check_value(key: str, value: Any) -> None:
+    """A style or command value: a finite number, or a non-empty range [low, high] of them."""
+    if is_range(value):
+        _require(len(value) == 2 and all(is_number(v) for v in value), key, list(value),
+                 "a range is [low, high], two numbers")
+        _require(value[0] < value[1], key, list(value), "an empty range: low must be below high")
+    else:
+        _require(is_number(value), key, value, "must be a finite number, or a range [low, high]")
+
+
+def is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _require(ok: bool, key: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value}: {allowed}")

@@ -1,0 +1,114 @@
+"""dynamics=randomized (conf/dynamics): each env draws its own physics per episode from its seeded
+RNG, latency and pushes act as they say on real MuJoCo states, and dynamics=nominal draws nothing."""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+import pytest
+
+from gaitlab.config import compose
+from gaitlab.envs.biped import SineGaitEnv
+from gaitlab.envs.dynamics import is_nominal
+from gaitlab.errors import ConfigError
+from gaitlab.vec_env import ThreadedVecEnv
+
+RANDOMIZED = ["dynamics=randomized"]
+
+
+def test_the_default_is_nominal_and_draws_nothing():
+    cfg = compose([])
+    assert cfg.dynamics.name == "nominal" and is_nominal(cfg.dynamics)
+    assert SineGaitEnv(cfg)._randomizer is None  # tests/test_robots.py: its rollouts are the recorded ones
+
+
+def test_each_env_draws_its_own_physics_per_episode_and_a_seed_repeats_it():
+    venv = ThreadedVecEnv.from_config(compose(RANDOMIZED), 3, threads=1)
+    venv.seed(5)
+    venv.reset()
+    models = [env.model for env in venv.envs]
+    assert len({id(model) for model in models}) == 3
+    frictions = [model.geom_friction[0, 0] for model in models]
+    masses = [model.body_mass.sum() for model in models]
+    assert len(set(frictions)) == 3 and all(0.4 <= f <= 1.0 for f in frictions)
+    nominal = SineGaitEnv(compose([])).model.body_mass.sum()
+    assert len(set(masses)) == 3 and all(0.9 * nominal - 1 <= m <= 1.1 * nominal + 1 for m in masses)
+    again = SineGaitEnv(compose(RANDOMIZED))
+    again.reset(seed=6)
+    assert again.model.geom_friction[0, 0] == frictions[1]  # env i of a vec env seeded 5 is reset with seed 5 + i
+    first = again.model.body_mass.copy()
+    again.reset()
+    assert not np.array_equal(first, again.model.body_mass)  # a new episode, a new draw
+
+
+def test_latency_keeps_the_last_targets_for_its_substeps():
+    cfg = compose([*RANDOMIZED, "dynamics.friction=null", "dynamics.mass_scale=null", "dynamics.payload=null",
+                   "dynamics.com_offset=null", "dynamics.damping_scale=null", "dynamics.gain_scale=null",
+                   "dynamics.encoder_offset=null", "dynamics.observation_noise=0.0", "dynamics.push_interval=null",
+                   "dynamics.push_velocity=null", "dynamics.latency=[4,4]"])
+    env = SineGaitEnv(cfg)
+    env.reset(seed=0)
+    model, data = env.model, copy.copy(env.data)
+    action = np.full(10, 0.3)
+    mujoco.mj_step(model, data, nstep=4)  # the nominal targets of the reset, for 4 substeps
+    data.ctrl[env.layout.motor_actuators] = np.asarray(cfg.robot.nominal_targets) + action
+    mujoco.mj_step(model, data, nstep=env.substeps - 4)
+    env.step(action)
+    np.testing.assert_array_equal(env.data.qpos, data.qpos)
+
+
+def test_a_push_kicks_the_pelvis_by_its_size_and_a_force_is_held_for_its_duration():
+    env = SineGaitEnv(compose([*RANDOMIZED, "dynamics.push_interval=[1.0,1.0]", "dynamics.push_velocity=[0.8,0.8]"]))
+    env.reset(seed=0)
+    episode, before = env._episode_dynamics, env.pelvis_velocity()[:2].copy()
+    env._randomizer.push(env.data, episode, 1.0, env.control_period, env.np_random)
+    assert np.linalg.norm(env.pelvis_velocity()[:2] - before) == pytest.approx(0.8)
+    assert episode.next_push == pytest.approx(2.0)
+    held = SineGaitEnv(compose([*RANDOMIZED, "dynamics.push_interval=[1.0,1.0]", "dynamics.push_velocity=null",
+                                "dynamics.push_force=[50,50]", "dynamics.push_duration=0.06"]))
+    held.reset(seed=0)
+    episode = held._episode_dynamics
+    pelvis = held.layout.pelvis_body
+    for step, on in enumerate([True, True, False]):
+        held._randomizer.push(held.data, episode, 1.0 + step * held.control_period, held.control_period, held.np_random)
+        assert np.linalg.norm(held.data.xfrc_applied[pelvis, :3]) == pytest.approx(50.0 if on else 0.0)
+
+
+def test_the_policy_sees_the_joints_through_offset_encoders():
+    env = SineGaitEnv(compose([*RANDOMIZED, "dynamics.observation_noise=0.0", "dynamics.encoder_offset=0.05"]))
+    obs, _ = env.reset(seed=3)
+    offsets = obs[5:19] - env.data.qpos[env.layout.joint_qpos]
+    np.testing.assert_allclose(offsets, env._episode_dynamics.encoder_offsets, atol=1e-6)
+    assert np.abs(offsets).max() <= 0.05 + 1e-6 and np.abs(offsets).min() > 0
+
+
+def test_a_push_needs_one_kind_of_push_in_one_line():
+    with pytest.raises(ConfigError, match="dynamics.push_interval=.*needs one of dynamics.push_velocity"):
+        compose([*RANDOMIZED, "dynamics.push_velocity=null"])
+
+
+def test_a_randomized_vec_env_on_threads_equals_it_stepped_one_by_one():
+    actions = np.random.default_rng(1).uniform(-0.5, 0.5, (30, 3, 10)).astype(np.float32)
+
+    def rollout(threads):
+        venv = ThreadedVecEnv.from_config(compose([*RANDOMIZED, "dynamics.push_interval=[0.1,0.3]"]), 3, threads)
+        venv.seed(0)
+        observations = [venv.reset()]
+        for action in actions:
+            observations.append(venv.step(action)[0])
+        venv.close()
+        return np.array(observations)
+
+    np.testing.assert_array_equal(rollout(2), rollout(1))
+
+
+def test_a_randomized_run_trains_and_says_so_in_its_name(tmp_path):
+    from gaitlab import config
+    from gaitlab.train import train
+    from tests.helpers import TINY
+
+    run = train(compose([*RANDOMIZED, *TINY, "train.total_timesteps=2048", f"run.root={tmp_path}"]))
+    assert "dynamics_randomized" in run.root.name and (run.root / "model.zip").is_file()
+    assert config.load(run.config).dynamics == compose(RANDOMIZED).dynamics
