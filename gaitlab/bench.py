@@ -154,6 +154,8 @@ def _ceiling(cfg: Config, model: mujoco.MjModel, workload: _Workload, threads: i
     limit = cfg.robot.action_limit
     steps, n_envs = workload.actions.shape[:2]
     datas = [mujoco.MjData(model) for _ in range(n_envs)]
+    for data in datas:  # a humanoid's arms, held as the env holds them
+        data.ctrl[layout.held_actuators] = layout.held_targets
     bounds = np.linspace(0, n_envs, threads + 1).round().astype(int)
     parts = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
     pool = ThreadPoolExecutor(threads)

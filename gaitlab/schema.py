@@ -152,6 +152,10 @@ class RobotConfig:
     nominal_targets: list[float] = MISSING  # per motor, rad: PD target = this + action
     torque_limits: Optional[list[float]] = None  # per motor, N m; None: the model's (ctrlrange of a motor, else the joint's)
     action_limit: float = MISSING  # rad, |action| bound
+    # Every other actuator of the model (a humanoid's arms and waist) holds its joint at the standing
+    # pose with this PD law, N m / rad and N m s / rad; Cassie and the Berkeley Humanoid have none.
+    held_kp: float = 0.0
+    held_kd: float = 0.0
     observed_joints: list[str] = MISSING  # joint positions and velocities in the observation, in order
     spring_joints: list[str] = field(default_factory=list)  # r_R (eq. 7) keeps these near 0 (Cassie's shins); [] none
     hip_pitch_joints: list[str] = MISSING  # [left, right], spread by task.stepping_pose

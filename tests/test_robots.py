@@ -135,8 +135,30 @@ def test_a_model_without_the_robots_names_says_which_are_missing():
 
         cfg = compose([*BERKELEY, f"robot.mjcf={cassie}"])
         build_model(cfg.robot, cfg.sim)
-    with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, cassie"):
+    with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, cassie, unitree_h1"):
         compose(["robot=nao"])
+
+
+def test_h1_holds_the_joints_the_policy_does_not_drive_at_its_standing_pose():
+    from gaitlab.envs.biped import SineGaitEnv
+
+    env = SineGaitEnv(compose(["robot=unitree_h1"]))
+    obs, _ = env.reset(seed=0)
+    robot, model, data = env.config.robot, env.model, env.data
+    assert obs.shape == (15 + 2 * 10,) and env.action_space.shape == (10,)
+    held = [model.actuator(i).name for i in env.layout.held_actuators]
+    assert held == ["torso", "left_shoulder_pitch", "left_shoulder_roll", "left_shoulder_yaw", "left_elbow",
+                    "right_shoulder_pitch", "right_shoulder_roll", "right_shoulder_yaw", "right_elbow"]
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        env.step(rng.uniform(-0.3, 0.3, 10))
+    q = np.array([data.joint(name).qpos[0] for name in held])
+    qdot = np.array([data.joint(name).qvel[0] for name in held])
+    limit = np.abs(np.array([model.actuator(name).ctrlrange for name in held])).max(axis=1)  # the motors' torques
+    mujoco.mj_forward(model, data)
+    expected = np.clip(robot.held_kp * (0.0 - q) - robot.held_kd * qdot, -limit, limit)  # `home`: all 0
+    np.testing.assert_allclose([data.actuator(name).force[0] for name in held], expected, atol=1e-9)
+    assert SineGaitEnv(compose([])).layout.held_actuators.size == 0  # Cassie drives every actuator
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:

@@ -216,6 +216,7 @@ class SineGaitEnv(gym.Env):
         right_first = int(self.np_random.integers(2))
         self.data.qpos[:] = self._reset_qpos[right_first]
         self.data.ctrl[self.layout.motor_actuators] = self._nominal_targets
+        self.data.ctrl[self.layout.held_actuators] = self.layout.held_targets
         mujoco.mj_forward(self.model, self.data)
         phase_offset = math.pi * right_first
         self._draw_task()

@@ -86,29 +86,34 @@ def _lookup(table: dict, name: str, key: str):
 
 
 def _install_pd(model: mujoco.MjModel, robot: RobotConfig) -> None:
-    """tau = kp (q_target - q) - kd qdot at every physics step, inside MuJoCo, on each of `robot.motors`.
+    """tau = kp (q_target - q) - kd qdot at every physics step, inside MuJoCo: on each of `robot.motors`
+    with its gains, and on every other actuator with `robot.held_kp` and `held_kd` (the env holds
+    those at the standing pose).
 
     A joint actuator's length is gear*q and its force is scaled by gear, so with ctrl = q_target the
     affine actuator force = kp/g ctrl - kp/g^2 length - kd/g^2 velocity is tau/g, the actuator-side
     torque, which forcerange clips to the limit: `robot.torque_limits` (joint side), else a motor's
     ctrlrange (Cassie's MJCF gives its motor torques there), else the joint's actuatorfrcrange.
     """
-    for i, name in enumerate(robot.motors):
-        actuator = model.actuator(name)
+    motors = {name: i for i, name in enumerate(robot.motors)}
+    for actuator_id in range(model.nu):
+        actuator = model.actuator(actuator_id)
+        i = motors.get(actuator.name)
         gear = actuator.gear[0]
-        if robot.torque_limits is not None:
+        if i is not None and robot.torque_limits is not None:
             torque_limit = robot.torque_limits[i] / abs(gear)
         elif actuator.gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED and actuator.biastype[0] == mujoco.mjtBias.mjBIAS_NONE:
             torque_limit = np.abs(actuator.ctrlrange).max()  # a motor: its ctrl is its torque
         else:
             torque_limit = np.abs(model.jnt_actfrcrange[actuator.trnid[0]]).max() / abs(gear)
+        kp, kd = (robot.kp[i], robot.kd[i]) if i is not None else (robot.held_kp, robot.held_kd)
         actuator.gaintype[0] = mujoco.mjtGain.mjGAIN_FIXED
         actuator.gainprm[:] = 0.0
-        actuator.gainprm[0] = robot.kp[i] / gear
+        actuator.gainprm[0] = kp / gear
         actuator.biastype[0] = mujoco.mjtBias.mjBIAS_AFFINE
         actuator.biasprm[:] = 0.0
-        actuator.biasprm[1] = -robot.kp[i] / gear**2
-        actuator.biasprm[2] = -robot.kd[i] / gear**2
+        actuator.biasprm[1] = -kp / gear**2
+        actuator.biasprm[2] = -kd / gear**2
         actuator.forcerange[:] = (-torque_limit, torque_limit)
         model.actuator_forcelimited[actuator.id] = 1
         model.actuator_ctrllimited[actuator.id] = 0
@@ -126,6 +131,8 @@ class RobotLayout:
     joint_qvel: np.ndarray
     spring_qpos: np.ndarray
     motor_actuators: np.ndarray  # actuator ids in action order
+    held_actuators: np.ndarray  # every other actuator, held at the standing pose
+    held_targets: np.ndarray  # their joints' standing positions (ctrl: gear * q)
     foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
     home_qpos: np.ndarray
     hip_pitch_qpos: np.ndarray  # [left, right]
@@ -145,6 +152,7 @@ class RobotLayout:
             if joint_id >= 0:
                 adr = model.jnt_qposadr[joint_id]
                 home[adr:adr + len(values)] = values
+        held = np.array(sorted(set(range(model.nu)) - {model.actuator(name).id for name in robot.motors}), dtype=int)
         return cls(
             pelvis_body=pelvis,
             foot_bodies=feet,
@@ -154,6 +162,9 @@ class RobotLayout:
             joint_qvel=np.array([j.dofadr[0] for j in joints]),
             spring_qpos=np.array([model.joint(name).qposadr[0] for name in robot.spring_joints], dtype=int),
             motor_actuators=np.array([model.actuator(name).id for name in robot.motors]),
+            held_actuators=held,
+            held_targets=np.array([home[model.jnt_qposadr[model.actuator_trnid[a, 0]]] * model.actuator_gear[a, 0]
+                                   for a in held], dtype=float),
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
             home_qpos=home,
             hip_pitch_qpos=np.array([model.joint(name).qposadr[0] for name in robot.hip_pitch_joints]),
