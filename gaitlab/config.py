@@ -98,7 +98,7 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     except (HydraException, OmegaConfBaseException) as error:
         raise ConfigError(first_line(error)) from None
     data = OmegaConf.to_container(raw, resolve=True)
-    scale_to_robot(data)
+    scale_to_robot(data, data["robot"].get("leg_scale", 1.0))
     return from_container(data, as_given)
 
 
@@ -107,13 +107,14 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
 LEG_SCALE_POWERS = {("style", "clearance"): 1.0, ("style", "period"): 0.5, ("command", "vx"): 0.5, ("command", "vy"): 0.5}
 
 
-def scale_to_robot(data: dict[str, Any]) -> None:
-    """Scales the style and command of composed `data` (Cassie's, from their options) in place to the
-    robot's `leg_scale`: its hip-pitch height over Cassie's. Cassie's (1.0) changes nothing."""
-    leg_scale = data["robot"].get("leg_scale", 1.0)
+def scale_to_robot(data: dict[str, Any], leg_scale: float) -> None:
+    """Scales the style and command sections that `data` holds (Cassie's, from their options) in place to
+    a robot's `leg_scale`: its hip-pitch height over Cassie's. Cassie's (1.0) changes nothing."""
     if leg_scale == 1.0:
         return
     for (section, key), power in LEG_SCALE_POWERS.items():
+        if key not in data.get(section, {}):
+            continue
         factor = leg_scale ** power
         value = data[section][key]
         # rounded to 0.1 mm, ms and mm/s: a config.yaml that reads as it was meant
@@ -168,6 +169,9 @@ def from_container(
     values = [o for o in overrides if o not in options]
     try:
         sections = [_group_option(*o.split("=", 1)) for o in options]
+        robot = next((section["robot"] for section in sections if "robot" in section), data.get("robot", {}))
+        for section in sections:  # a style or command option at the robot's size, as compose gives it
+            scale_to_robot(section, robot.get("leg_scale", 1.0))
         merged = OmegaConf.merge(OmegaConf.structured(Config), data, *sections, OmegaConf.from_dotlist(values))
         cfg = OmegaConf.to_object(merged)
     except OmegaConfBaseException as error:
@@ -183,18 +187,18 @@ def _renamed(data: dict[str, Any]) -> dict[str, Any]:
     """`data` with each of RENAMED_KEYS under its new name and a robot section from before robots were
     data filled in (a config.yaml saved before the change)."""
     data = copy.deepcopy(data)
-    robot = data.get("robot")
-    if isinstance(robot, dict) and "motors" not in robot:
-        cassie = OmegaConf.to_container(OmegaConf.load(config_dir() / "robot" / "cassie.yaml"))
-        for key in PER_LEG_KEYS:
-            if isinstance(robot.get(key), list) and len(robot[key]) == len(cassie[key]) // 2:
-                robot[key] = robot[key] * 2
-        data["robot"] = {**cassie, **robot}
     for old, (new, _) in RENAMED_KEYS.items():
         (old_section, old_key), (new_section, new_key) = old.split("."), new.split(".")
         section = data.get(old_section)
         if isinstance(section, dict) and old_key in section:
             data.setdefault(new_section, {}).setdefault(new_key, section.pop(old_key))
+    robot = data.get("robot")
+    if isinstance(robot, dict) and "motors" not in robot:  # after the renames: a run's own heights stay
+        cassie = OmegaConf.to_container(OmegaConf.load(config_dir() / "robot" / "cassie.yaml"))
+        for key in PER_LEG_KEYS:
+            if isinstance(robot.get(key), list) and len(robot[key]) == len(cassie[key]) // 2:
+                robot[key] = robot[key] * 2
+        data["robot"] = {**cassie, **robot}
     return data
 
 
@@ -294,10 +298,10 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
     return from_container(data, overrides, allow_groups, within_ranges)
 
 
-def _group_option(group: str, option: str) -> Any:
+def _group_option(group: str, option: str) -> dict[str, Any]:
     """One group option's file as a config section, e.g. ``{"command": {...lateral.yaml...}}``."""
     group = group.lstrip("+~")
-    return OmegaConf.create({group: OmegaConf.load(config_dir() / group / f"{option}.yaml")})
+    return {group: OmegaConf.to_container(OmegaConf.load(config_dir() / group / f"{option}.yaml"))}
 
 
 def _check_override(override: str, allow_groups: bool = True) -> None:

@@ -10,8 +10,9 @@ robots-and-randomization.md, Part B):
 - **friction** of every geom 0.3-1.5, **mass** of every body x0.8-1.2, **latency** of 0-2 control
   steps, **sensor noise** of 0-2 times legged_gym's level per channel, each for a whole episode.
 
-A disturbance is survived when the robot has not fallen (pelvis below robot.min_base_height, or the
-physics diverged) 3 s after it; straying from the commanded path does not end these episodes. A
+A disturbance is survived when the robot has not fallen (pelvis outside [robot.min_base_height,
+robot.max_base_height], or the physics diverged) 3 s after it; straying from the commanded path does
+not end these episodes. Directions are counterclockwise from the walking direction (the command's). A
 whole-episode condition counts as walking as an evaluation does (`criteria.walks`).
 """
 
@@ -36,7 +37,8 @@ from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, step_record
 from gaitlab.figures import save_figure
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_ROBUSTNESS, open_run, write_atomic
-from gaitlab.schema import Config
+from gaitlab.errors import GaitlabError
+from gaitlab.schema import Config, ranged
 
 ROBUSTNESS_CSV, ROBUSTNESS_JSON, ROBUSTNESS_FIGURE = f"{EVAL_ROBUSTNESS}.csv", f"{EVAL_ROBUSTNESS}.json", EVAL_ROBUSTNESS
 COLUMNS = ["test", "value", "direction_deg", "phase", "survived", "walks", "velocity_error"]
@@ -70,6 +72,9 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     cfg = config_module.load(paths.config, ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
     policy, _ = policies.load(paths.root, cfg.train.device)
     policies.check_fits(policy, observation_size(cfg))
+    if ranged(cfg.style) or ranged(cfg.command):
+        raise GaitlabError(f"{paths.root}: trained on ranges of styles or commands; the robustness protocol needs "
+                           "one style and one command (evaluate a fixed-style run)")
     jobs = _jobs(cfg, protocol)
     progress = Progress(len(jobs), unit="trials") if show_progress else None
     rows: list[dict[str, Any]] = []
@@ -96,6 +101,8 @@ Job = Callable[[BasePolicy], list[dict[str, Any]]]
 def _jobs(cfg: Config, protocol: Protocol) -> list[Job]:
     """Every trial of the protocol, as functions of the policy that return their rows."""
     angles = [360.0 * k / protocol.directions for k in range(protocol.directions)]
+    # Directions are from the walking direction, the command's; a command of 0 walks along x.
+    heading = math.degrees(math.atan2(cfg.command.vy, cfg.command.vx)) if (cfg.command.vx or cfg.command.vy) else 0.0
     model = build_model(cfg.robot, cfg.sim)  # the disturbances change the data only: one model for all
     jobs: list[Job] = []
     for size in protocol.kick_sizes:
@@ -103,10 +110,11 @@ def _jobs(cfg: Config, protocol: Protocol) -> list[Job]:
             for phase in protocol.phases:
                 jobs.append(lambda policy, size=size, angle=angle, phase=phase: [
                     {"test": "kick", "value": size, "direction_deg": angle, "phase": phase,
-                     "survived": disturbance_survived(cfg, model, policy, protocol, phase, kick(size, angle))}])
+                     "survived": disturbance_survived(cfg, model, policy, protocol, phase, kick(size, heading + angle))}])
     for angle in angles:
         for phase in protocol.phases:
-            jobs.append(lambda policy, angle=angle, phase=phase: _force_search(cfg, model, policy, protocol, angle, phase))
+            jobs.append(lambda policy, angle=angle, phase=phase: _force_search(cfg, model, policy, protocol, angle, phase,
+                                                                              heading))
     conditions = [("friction", value, {"friction": value}) for value in protocol.frictions]
     conditions += [("mass", value, {"mass_scale": value}) for value in protocol.mass_scales]
     conditions += [("latency", value, {"latency": value}) for value in protocol.latencies]
@@ -146,7 +154,8 @@ def disturbance_survived(cfg: Config, model: mujoco.MjModel, policy: BasePolicy,
         step_phase = 2 * math.pi * env.control_period / env.style.period
         started = None
         while started is None or env.time < started + protocol.wait - 1e-9:
-            if started is None and env.time >= protocol.settle and (env.phase - phase) % (2 * math.pi) < step_phase:
+            # the first step whose phase is at or just past `phase` (1e-9: the step exactly on it counts)
+            if started is None and env.time >= protocol.settle and (env.phase - phase + 1e-9) % (2 * math.pi) < step_phase:
                 started = env.time
             if started is not None:
                 disturbance(env, env.time - started)
@@ -160,13 +169,14 @@ def disturbance_survived(cfg: Config, model: mujoco.MjModel, policy: BasePolicy,
 
 
 def _force_search(cfg: Config, model: mujoco.MjModel, policy: BasePolicy, protocol: Protocol, angle: float,
-                  phase: float) -> list[dict[str, Any]]:
+                  phase: float, heading: float) -> list[dict[str, Any]]:
     """Forces of `protocol.force_step`, twice that, ... held for `force_duration` (in whole control steps:
     0.21 s at 0.03 s), until one is not survived."""
     rows = []
     force = protocol.force_step
     while force <= protocol.force_limit + 1e-9:
-        survived = disturbance_survived(cfg, model, policy, protocol, phase, push(force, angle, protocol.force_duration))
+        survived = disturbance_survived(cfg, model, policy, protocol, phase,
+                                        push(force, heading + angle, protocol.force_duration))
         rows.append({"test": "force", "value": force, "direction_deg": angle, "phase": phase, "survived": survived})
         if not survived:
             break
@@ -192,6 +202,7 @@ def walking(cfg: Config, policy: BasePolicy, protocol: Protocol, friction: float
         env.model.geom_friction[:, 0] = friction
     env.model.body_mass[:] *= mass_scale
     env.model.body_inertia[:] *= mass_scale
+    mujoco.mj_setConst(env.model, env.data)
     amplitude = noise_level * noise_amplitudes(env.layout, env.observation_space.shape[0])
     rng = np.random.default_rng(0)
     queue = [np.zeros(env.action_space.shape)] * latency

@@ -70,8 +70,14 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("robot.leg_scale", _positive, "must be > 0"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),
        "must be [low, high] with 0 <= low <= high, or null for the nominal value")
-      for key in ("friction", "mass_scale", "damping_scale", "gain_scale", "latency", "push_interval", "push_velocity",
-                  "push_force")),
+      for key in ("friction", "damping_scale", "latency", "push_interval", "push_velocity", "push_force")),
+    *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 < value[0] <= value[1]),
+       "must be [low, high] with 0 < low <= high, or null for the nominal value") for key in ("mass_scale", "gain_scale")),
+    ("dynamics.latency", lambda value, cfg: value is None or value[1] <= cfg.sim.substeps,
+     lambda cfg: f"must be at most one control step ({cfg.sim.substeps} physics substeps)"),
+    ("dynamics.push_duration", _positive, "must be > 0 (s)"),
+    *((f"dynamics.{key}", lambda value, cfg: value is None or cfg.dynamics.push_interval is not None,
+       "needs dynamics.push_interval (how often to push)") for key in ("push_velocity", "push_force")),
     ("dynamics.payload", lambda value, cfg: value is None or (len(value) == 2 and value[0] <= value[1]),
      "must be [low, high] kg, or null for none"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or value >= 0, "must be >= 0, or null for none")

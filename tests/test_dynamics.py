@@ -112,3 +112,18 @@ def test_a_randomized_run_trains_and_says_so_in_its_name(tmp_path):
     run = train(compose([*RANDOMIZED, *TINY, "train.total_timesteps=2048", f"run.root={tmp_path}"]))
     assert "dynamics_randomized" in run.root.name and (run.root / "model.zip").is_file()
     assert config.load(run.config).dynamics == compose(RANDOMIZED).dynamics
+
+
+def test_bad_dynamics_are_one_line_each():
+    cases = {"dynamics.push_duration=0": "must be > 0", "dynamics.latency=[0,16]": "at most one control step (15",
+             "dynamics.mass_scale=[0,1]": "0 < low", "dynamics.push_interval=null": "needs dynamics.push_interval"}
+    for override, message in cases.items():
+        with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace("[", r"\[")):
+            compose([*RANDOMIZED, override])
+
+
+def test_a_draw_updates_the_constants_that_follow_the_masses():
+    env = SineGaitEnv(compose([*RANDOMIZED, "dynamics.mass_scale=[1.2,1.2]", "dynamics.payload=null"]))
+    env.reset(seed=0)
+    np.testing.assert_allclose(env.model.body_subtreemass[0], env.model.body_mass.sum())
+    assert env._weight == pytest.approx(env.model.body_mass.sum() * 9.81)

@@ -165,3 +165,21 @@ if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
     # Run once, before a change that must keep Cassie's rollouts: python tests/test_robots.py --record
     np.savez_compressed(RECORDED, **{f"{case}/{key}": values for case, overrides in CASES.items()
                                       for key, values in rollout(overrides).items()})
+
+
+def test_an_old_runs_own_heights_survive_the_migration(tmp_path):
+    old = config.to_container(compose([]))
+    for key in ("min_base_height", "max_base_height", "nominal_base_height", "motors"):
+        del old["robot"][key]
+    old["task"].update(min_pelvis_height=0.5, max_pelvis_height=1.3, nominal_pelvis_height=0.95)
+    path = tmp_path / "config.yaml"
+    path.write_text(__import__("yaml").safe_dump(old))
+    robot = config.load(path).robot
+    assert (robot.min_base_height, robot.max_base_height, robot.nominal_base_height) == (0.5, 1.3, 0.95)
+
+
+def test_an_option_added_to_a_saved_config_is_scaled_to_its_robot():
+    saved = config.to_container(compose(BERKELEY))
+    later = config.from_container(saved, ["style=clearance_0.20", "command=lateral"], allow_groups=True)
+    assert later.style == compose([*BERKELEY, "style=clearance_0.20"]).style
+    assert later.command == compose([*BERKELEY, "command=lateral"]).command

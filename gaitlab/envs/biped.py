@@ -210,7 +210,8 @@ class SineGaitEnv(gym.Env):
         """`reset` that writes the observation into `obs` (no allocation for vector envs)."""
         super().reset(seed=seed)
         if self._randomizer:
-            self._episode_dynamics = self._randomizer.draw(self.model, self.np_random)
+            self._episode_dynamics = self._randomizer.draw(self.model, self.data, self.np_random)
+            self._weight = float(self.model.body_subtreemass[0] * np.linalg.norm(self.model.opt.gravity))
         mujoco.mj_resetData(self.model, self.data)
         # phi0 in {0, pi}: the first step is the left or the right foot with equal chance (Sec. IV-A).
         right_first = int(self.np_random.integers(2))

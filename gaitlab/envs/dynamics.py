@@ -66,8 +66,9 @@ class Randomizer:
         """An episode that draws nothing: no offsets, no latency, no push."""
         return Episode(np.zeros(len(self.layout.joint_qpos)), 0, math.inf)
 
-    def draw(self, model: mujoco.MjModel, rng: np.random.Generator) -> Episode:
-        """Sets the model's parameters for an episode (from the nominal ones) and returns the rest."""
+    def draw(self, model: mujoco.MjModel, data: mujoco.MjData, rng: np.random.Generator) -> Episode:
+        """Sets the model's parameters for an episode (from the nominal ones, then MuJoCo's constants
+        that depend on them, such as the subtree masses) and returns the rest."""
         d, base = self.dynamics, self.layout.pelvis_body
         for name, values in self.nominal.items():
             getattr(model, name)[:] = values
@@ -88,6 +89,8 @@ class Randomizer:
             scale = rng.uniform(*d.gain_scale)
             model.actuator_gainprm[motors, 0] *= scale
             model.actuator_biasprm[motors, 1:3] *= scale
+        if changes_model(d):
+            mujoco.mj_setConst(model, data)
         offsets = (rng.uniform(-d.encoder_offset, d.encoder_offset, len(self.layout.joint_qpos))
                    if d.encoder_offset is not None else np.zeros(len(self.layout.joint_qpos)))
         latency = int(rng.integers(d.latency[0], d.latency[1] + 1)) if d.latency is not None else 0

@@ -93,19 +93,27 @@ def _install_pd(model: mujoco.MjModel, robot: RobotConfig) -> None:
     A joint actuator's length is gear*q and its force is scaled by gear, so with ctrl = q_target the
     affine actuator force = kp/g ctrl - kp/g^2 length - kd/g^2 velocity is tau/g, the actuator-side
     torque, which forcerange clips to the limit: `robot.torque_limits` (joint side), else a motor's
-    ctrlrange (Cassie's MJCF gives its motor torques there), else the joint's actuatorfrcrange.
+    ctrlrange (Cassie's MJCF gives its motor torques there), else the actuator's forcerange, else the
+    joint's actuatorfrcrange; an actuator with none of them is refused in one line.
     """
     motors = {name: i for i, name in enumerate(robot.motors)}
     for actuator_id in range(model.nu):
         actuator = model.actuator(actuator_id)
         i = motors.get(actuator.name)
         gear = actuator.gear[0]
+        joint = actuator.trnid[0]
+        is_motor = actuator.gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED and actuator.biastype[0] == mujoco.mjtBias.mjBIAS_NONE
         if i is not None and robot.torque_limits is not None:
             torque_limit = robot.torque_limits[i] / abs(gear)
-        elif actuator.gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED and actuator.biastype[0] == mujoco.mjtBias.mjBIAS_NONE:
+        elif is_motor and model.actuator_ctrllimited[actuator_id]:
             torque_limit = np.abs(actuator.ctrlrange).max()  # a motor: its ctrl is its torque
+        elif model.actuator_forcelimited[actuator_id]:
+            torque_limit = np.abs(actuator.forcerange).max()
+        elif model.jnt_actfrclimited[joint]:
+            torque_limit = np.abs(model.jnt_actfrcrange[joint]).max() / abs(gear)
         else:
-            torque_limit = np.abs(model.jnt_actfrcrange[actuator.trnid[0]]).max() / abs(gear)
+            raise ModelLoadError(f"robot={robot.name}: actuator {actuator.name} has no torque limit in the model; "
+                                 "set robot.torque_limits")
         kp, kd = (robot.kp[i], robot.kd[i]) if i is not None else (robot.held_kp, robot.held_kd)
         actuator.gaintype[0] = mujoco.mjtGain.mjGAIN_FIXED
         actuator.gainprm[:] = 0.0
@@ -132,7 +140,7 @@ class RobotLayout:
     spring_qpos: np.ndarray
     motor_actuators: np.ndarray  # actuator ids in action order
     held_actuators: np.ndarray  # every other actuator, held at the standing pose
-    held_targets: np.ndarray  # their joints' standing positions (ctrl: gear * q)
+    held_targets: np.ndarray  # their joints' standing positions (ctrl is the joint-side target)
     foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
     home_qpos: np.ndarray
     hip_pitch_qpos: np.ndarray  # [left, right]
@@ -141,6 +149,9 @@ class RobotLayout:
     def of(cls, model: mujoco.MjModel, robot: RobotConfig) -> "RobotLayout":
         pelvis = model.body(robot.base_body).id
         first_joint = model.body_jntadr[pelvis]
+        if first_joint < 0:
+            raise ModelLoadError(f"robot.base_body={robot.base_body}: has no joint; name the body that carries "
+                                 "the robot's floating base")
         qpos_start = model.jnt_qposadr[first_joint]
         qvel_start = model.jnt_dofadr[first_joint]
         joints = [model.joint(name) for name in robot.observed_joints]
@@ -163,8 +174,7 @@ class RobotLayout:
             spring_qpos=np.array([model.joint(name).qposadr[0] for name in robot.spring_joints], dtype=int),
             motor_actuators=np.array([model.actuator(name).id for name in robot.motors]),
             held_actuators=held,
-            held_targets=np.array([home[model.jnt_qposadr[model.actuator_trnid[a, 0]]] * model.actuator_gear[a, 0]
-                                   for a in held], dtype=float),
+            held_targets=np.array([home[model.jnt_qposadr[model.actuator_trnid[a, 0]]] for a in held], dtype=float),
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
             home_qpos=home,
             hip_pitch_qpos=np.array([model.joint(name).qposadr[0] for name in robot.hip_pitch_joints]),
