@@ -83,6 +83,13 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     Raises:
         ConfigError: one line naming the bad key or value and what is allowed.
     """
+    return copy.deepcopy(_composed(tuple(overrides)))
+
+
+@functools.lru_cache(maxsize=256)
+def _composed(overrides: tuple[str, ...]) -> Config:
+    """`compose`, once per set of overrides in a process: Hydra takes about 0.2 s a call, and conf/ does
+    not change while a process runs (plots and studies compose the same options many times)."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.errors import HydraException
@@ -126,11 +133,6 @@ CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts f
 
 def style_option(name: str, leg_scale: float = 1.0) -> StyleConfig:
     """The style of the option conf/style/<name>.yaml, scaled to a robot's `leg_scale` (`scale_to_robot`)."""
-    return dataclasses.replace(_style_option(name, leg_scale))
-
-
-@functools.lru_cache(maxsize=None)
-def _style_option(name: str, leg_scale: float) -> StyleConfig:
     return compose([f"style={name}", f"robot.leg_scale={leg_scale!r}"]).style
 
 
@@ -138,7 +140,7 @@ def curriculum_moves_nothing(cfg: Config) -> bool:
     """Whether `ppo.style_curriculum` changes nothing for `cfg`: every fixed style value is already the
     curriculum's first style's (the paper's style at the robot's scale, or a range that each episode
     draws from)."""
-    first = _style_option(CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
+    first = style_option(CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
     return all(is_range(getattr(cfg.style, key)) or getattr(cfg.style, key) == getattr(first, key) for key in STYLE_KEYS)
 
 
