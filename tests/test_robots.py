@@ -45,11 +45,14 @@ def rollout(overrides: list[str]) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_cassie_rollouts_are_bit_identical_to_the_recorded_ones(case):
+def test_cassie_rollouts_are_the_recorded_ones(case):
+    # Bit-identical on the machine that recorded them; another CPU may round MuJoCo's sums in the last
+    # bit, hence 1e-9 (a changed equation or state is off by far more).
     recorded = np.load(RECORDED)
     now = rollout(CASES[case])
     for key, values in now.items():
-        np.testing.assert_array_equal(values, recorded[f"{case}/{key}"], err_msg=f"{case}: {key}")
+        assert values.shape == recorded[f"{case}/{key}"].shape, f"{case}: {key}: the episodes ended elsewhere"
+        np.testing.assert_allclose(values, recorded[f"{case}/{key}"], rtol=0, atol=1e-9, err_msg=f"{case}: {key}")
 
 
 def test_a_cassie_config_saved_before_robots_were_data_loads_as_todays(tmp_path):
