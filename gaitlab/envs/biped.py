@@ -236,13 +236,14 @@ class SineGaitEnv(gym.Env):
         `finish_steps` does the rest of the step (a vector env, for all its envs at once)."""
         limit = self.config.robot.action_limit
         targets = self._nominal_targets + np.clip(action, -limit, limit)
-        if self._randomizer:  # a push, then the last targets for the latency's substeps
+        late = 0  # substeps that still run on the last targets (dynamics.latency)
+        if self._randomizer:
             episode = self._episode_dynamics
             self._randomizer.push(self.data, episode, self.time, self.control_period, self.np_random)
-            if episode.latency:
-                mujoco.mj_step(self.model, self.data, nstep=min(episode.latency, self.substeps))
+            late = min(episode.latency, self.substeps)
+            if late:
+                mujoco.mj_step(self.model, self.data, nstep=late)
         self.data.ctrl[self.layout.motor_actuators] = targets
-        late = min(self._episode_dynamics.latency, self.substeps) if self._randomizer else 0
         if late < self.substeps:
             mujoco.mj_step(self.model, self.data, nstep=self.substeps - late)
         mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
@@ -430,7 +431,7 @@ def observe(envs: Sequence[SineGaitEnv], obs: np.ndarray, phase: np.ndarray | No
         obs[:, robot_size:end] = [conditioning.style_observation(env.style) for env in envs]
     if cfg.task.observe_path_offset:
         obs[:, end:end + PATH_OFFSET_SIZE] = np.array([env._path() for env in envs]) - pelvis[:, :2]
-    for i, env in enumerate(envs):  # what the robot's sensors get wrong (gaitlab.envs.dynamics)
-        if env._randomizer:
+    if envs[0]._randomizer:  # what the robot's sensors get wrong (gaitlab.envs.dynamics); one config: all or none
+        for i, env in enumerate(envs):
             obs[i, 5:5 + joints] += env._episode_dynamics.encoder_offsets
             obs[i] += env.np_random.uniform(-1.0, 1.0, obs.shape[1]) * env._randomizer.noise
