@@ -125,7 +125,7 @@ def evaluate_run(
                              "directions, friction, mass, latency, sensor noise; gaitlab.robustness) into "
                              "robustness.csv, robustness.json and a figure.")] = False,
 ) -> None:
-    """Evaluate a run's policy (model.zip, else its newest checkpoint) in deterministic episodes.
+    """Evaluate a run's policy (model.zip, else its newest checkpoint, else best/) in deterministic episodes.
 
     Writes steps.parquet (one row per control step: phase, reference and foot heights, foot
     velocities and contacts, pelvis position and velocity, command, asked style) and metrics.json

@@ -65,7 +65,7 @@ def evaluate(
         was evaluated: ``"model"`` (path, timesteps, sha256), ``"overrides"`` and ``"gaitlab"`` (version).
 
     Raises:
-        RunFolderError: no such run, or no model or readable checkpoint in it yet.
+        RunFolderError: no such run, or no model, readable checkpoint or best/ policy in it yet.
         ConfigError: an override that does not fit the config.
     """
     check_episodes(episodes)

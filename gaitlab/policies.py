@@ -52,7 +52,8 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
     """The policy in `path` and which file it came from.
 
     A folder means its model.zip; a run folder without one (still training, or interrupted) means
-    its newest readable checkpoint, which is said on stderr.
+    its newest readable checkpoint, and one with neither (a finished run as the repository keeps
+    it) its best/ policy; either is said on stderr.
 
     Raises:
         RunFolderError: no such path, or nothing readable in it.
@@ -74,7 +75,11 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
         print(f"gaitlab: {path} has no {MODEL_FILE} yet; using its newest checkpoint {checkpoint.name}",
               file=sys.stderr)
         return loaded
-    raise RunFolderError(f"{path}: no {MODEL_FILE} or readable checkpoint in it yet")
+    best = RunPaths(path).best / MODEL_FILE
+    if best.is_file():
+        print(f"gaitlab: {path} keeps no {MODEL_FILE} or checkpoint; using its best/ policy", file=sys.stderr)
+        return _load_file(best, device)
+    raise RunFolderError(f"{path}: no {MODEL_FILE}, readable checkpoint or best/ policy in it yet")
 
 
 def check_fits(policy: ActorCriticPolicy, given: int) -> None:

@@ -83,9 +83,9 @@ def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Co
     for path in paths:
         run = open_run(path)
         status = read_status(run)
-        if status.get("state") != COMPLETED or not run.model.is_file():
+        if status.get("state") != COMPLETED or not (run.model.is_file() or RunPaths(run.best).model.is_file()):
             raise RunFolderError(f"reuse={path}: not a finished run (its status.json must say completed, "
-                                 "with model.zip); finish it with gaitlab train resume=… first")
+                                 "with model.zip or best/model.zip); finish it with gaitlab train resume=… first")
         theirs = config_module.experiment(config_module.load(run.config))
         differences = {name: sorted(key for key in theirs.keys() | job.keys() if theirs.get(key) != job.get(key))
                        for name, job in wanted.items()}

@@ -1,6 +1,7 @@
 """`gaitlab eval` on a tiny trained run: the steps log, metrics.json, overrides and model fallback."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import metrics, reference
+from gaitlab import metrics, policies, reference
 from gaitlab.cli import app
 from gaitlab.config import compose, load
 from gaitlab.errors import RunFolderError
@@ -57,6 +58,8 @@ def test_overrides_change_what_is_evaluated_and_out_moves_the_files(tiny_run, tm
 
 def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, capsys):
     run = RunPaths(tiny_run)
+    policy, origin = policies.load(run.model)
+    policies.save_policy(policy, run.best / "model.zip", origin.timesteps)
     run.model.unlink()
     (run.checkpoints / "step_999999999999.zip").write_bytes(b"torn")
     evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"])
@@ -64,7 +67,13 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
     assert (run.eval / "task.episode_steps=3" / "metrics.json").is_file()
     for _, path in checkpoints(run):
         path.unlink()
-    with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
+    # a finished run as the repository keeps it: best/ alone
+    evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"], out=run.root / "from-best")
+    assert "using its best/ policy" in capsys.readouterr().err
+    provenance = json.loads((run.root / "from-best" / "metrics.json").read_text())
+    assert Path(provenance["model"]["path"]) == run.best / "model.zip"
+    shutil.rmtree(run.best)
+    with pytest.raises(RunFolderError, match="no model.zip, readable checkpoint or best/ policy"):
         evaluate(tiny_run, episodes=1)
 
 

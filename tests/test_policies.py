@@ -50,8 +50,8 @@ def test_a_torn_file_is_one_clear_error(tmp_path, trained_run):
     with pytest.raises(RunFolderError, match="no such run folder or model file"):
         policies.load(tmp_path / "missing")
     empty = tmp_path / "empty"
-    shutil.copytree(trained_run, empty, ignore=shutil.ignore_patterns("model.zip", "checkpoints"))
-    with pytest.raises(RunFolderError, match="no model.zip or readable checkpoint"):
+    shutil.copytree(trained_run, empty, ignore=shutil.ignore_patterns("model.zip", "checkpoints", "best"))
+    with pytest.raises(RunFolderError, match="no model.zip, readable checkpoint or best/ policy"):
         policies.load(empty)
 
 

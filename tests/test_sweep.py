@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 import gaitlab.train
 from gaitlab import config as config_module
-from gaitlab import launchers, runs, studies, sweep
+from gaitlab import launchers, policies, runs, studies, sweep
 from gaitlab.cli import app
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions
@@ -334,6 +334,15 @@ def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path
     assert set(pd.read_csv(folder / "jobs.csv").state) == {"completed"}
     with pytest.raises(ConfigError, match="fewer than the study's train.total_timesteps=4096"):
         sweep.plan([*study, "train.total_timesteps=4096", f"reuse={source}"], LOCAL)
+    # a finished run as the repository keeps it (best/, no model.zip or checkpoints) is reusable; one without best/ not
+    kept = tmp_path / "kept"
+    shutil.copytree(trained_run, kept, ignore=shutil.ignore_patterns("model.zip", "checkpoints"))
+    policy, origin = policies.load(trained_run / "model.zip")
+    policies.save_policy(policy, kept / "best" / "model.zip", origin.timesteps)
+    assert sweep.plan([*study, f"reuse={kept}"], LOCAL).reused == {"none-seed0": kept}
+    shutil.rmtree(kept / "best")
+    with pytest.raises(RunFolderError, match="not a finished run"):
+        sweep.plan([*study, f"reuse={kept}"], LOCAL)
 
 
 def test_the_summary_of_a_run_that_trained_past_the_studys_budget_stops_at_the_budget(tmp_path, fake, trained_run):
