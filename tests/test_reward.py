@@ -20,6 +20,9 @@ def test_nominal_imitation_by_hand():
     # One foot 5 cm off: exp(-0.05^2 / 0.05^2) = exp(-1).
     assert reward.nominal_imitation([0.1, 0.0], [0.05, 0.0]) == pytest.approx(math.exp(-1))
     assert reward.nominal_imitation([0.05, 0.05], [0.0, 0.0]) == pytest.approx(math.exp(-2))
+    # a robot half Cassie's size: half the tolerance, so 2.5 cm off costs what 5 cm costs Cassie
+    assert reward.imitation_tolerance(1.0) == 0.05
+    assert reward.nominal_imitation([0.05, 0.0], [0.025, 0.0], reward.imitation_tolerance(0.5)) == pytest.approx(math.exp(-1))
 
 
 def test_normalized_imitation_is_zero_at_the_lower_bound_and_negative_below():

@@ -108,6 +108,18 @@ def test_berkeley_stands_in_its_home_pose_with_its_observation_and_actions(berke
     assert berkeley.data.qpos[berkeley.model.jnt_qposadr[knee]] == pytest.approx(0.983)
 
 
+def test_berkeley_imitation_reward_is_eq_2_with_its_tolerance_in_its_scale(berkeley):
+    """Feet 0.05 m off cost Cassie exp(-1); on the Berkeley Humanoid, 0.05 m x leg_scale off do."""
+    berkeley.reset(seed=0)
+    scale = berkeley.config.robot.leg_scale
+    for _ in range(20):
+        *_, info = berkeley.step(np.zeros(berkeley.action_space.shape))
+    error = np.sum((info["h_ref"] - info["h_foot"]) ** 2)
+    assert error > 1e-4  # the reference has risen from the standing feet
+    assert info["r_imitation_nominal"] == pytest.approx(np.exp(-error / (0.05 * scale) ** 2), rel=1e-9)
+    assert info["r_imitation_nominal"] < np.exp(-error / 0.05**2)
+
+
 def test_berkeley_pd_law_uses_its_gains_and_its_joints_torque_limits(berkeley):
     berkeley.reset(seed=0)
     rng = np.random.default_rng(3)

@@ -365,7 +365,7 @@ def finish_steps(envs: Sequence[SineGaitEnv], obs: np.ndarray) -> tuple[np.ndarr
 
     h_ref = reference.clipped_sine(phase, amplitude, offset)
     h_foot = xpos[:, layout.foot_bodies, 2] - cfg.robot.foot_height_offset
-    nominal = reward.nominal_imitation(h_ref, h_foot)
+    nominal = reward.nominal_imitation(h_ref, h_foot, reward.imitation_tolerance(cfg.robot.leg_scale))
     imitation = reward.imitation(nominal, cfg.ablation)
     performance = reward.performance(
         reward.velocity_penalty(qvel[:, layout.root_qvel][:, :3], command, task.penalize_vertical_velocity,
