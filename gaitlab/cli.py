@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -9,7 +10,7 @@ from typing import Annotated, Iterator, Optional
 
 import typer
 
-from gaitlab.config import group_options
+from gaitlab.config import default_options, group_options
 from gaitlab.errors import GaitlabError
 from gaitlab.schema import GROUPS
 
@@ -21,13 +22,25 @@ app = typer.Typer(
 )
 
 
+def _print_version(asked: bool) -> None:
+    if asked:
+        from gaitlab.evaluate import code_version
+
+        print(f"gaitlab {code_version()}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(version: Annotated[bool, typer.Option(
+        "--version", callback=_print_version, is_eager=True,
+        help="Print gaitlab's version (with its git commit in a checkout) and exit.")] = False) -> None:
     """Learn bipedal gaits with custom styles from sine-wave references (Cassie, MuJoCo, PPO)."""
 
 
 def _groups_help() -> str:
-    lines = [f"{group}: {', '.join(group_options(group))}" for group in GROUPS]
+    defaults = default_options()
+    lines = [f"{group}: {', '.join(o + ' (default)' if o == defaults.get(group) else o for o in group_options(group))}"
+             for group in GROUPS]
     return ("Config groups and their options (pick one with GROUP=OPTION; any field with "
             "GROUP.FIELD=VALUE, e.g. style.clearance=0.16 command.vx=0.3 train.seed=1):\n\n" + "\n\n".join(lines)
             + "\n\nStyle and command options are Cassie's; on another robot they are scaled to its legs "
@@ -88,7 +101,19 @@ def train(overrides: Overrides = None) -> None:
             run = training.branch(resume, rest)
         else:
             run = training.resume(resume, rest)
+    _print_final_evaluation(run)
     print(run.root)
+
+
+def _print_final_evaluation(run) -> None:
+    """The metrics of the evaluation that training ends with (train.eval_episodes), if it ran."""
+    from gaitlab.runs import read_status
+
+    path = run.eval / "metrics.json"
+    metrics = json.loads(path.read_text()) if path.is_file() else {}
+    if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
+        print(f"final policy, {len(metrics['episodes'])} deterministic episodes ({path}):\n"
+              f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
 
 
 # --- eval / plot / render (evaluation and figures) ----------------------------------------------
@@ -109,7 +134,8 @@ def evaluate_run(
     episodes: Annotated[Optional[int], typer.Option(
         min=1, help="Deterministic episodes (per point with --grid or --off-grid); episode i resets with seed i. "
                     "Default: 10, with --grid or --off-grid 3.", show_default=False)] = None,
-    out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval.", show_default=False)] = None,
+    out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/eval, or RUN/eval/<overrides> "
+                                                     "with overrides.", show_default=False)] = None,
     checkpoint: Annotated[Optional[Path], typer.Option(
         help="Evaluate this model file (e.g. RUN/checkpoints/step_N.zip) with the run's config.",
         show_default=False)] = None,
@@ -164,8 +190,8 @@ def evaluate_run(
         result = evaluate(run, episodes, overrides or [], out, checkpoint)
     model = result["model"]
     print(f"evaluated {model['path']} ({model['timesteps']} samples, sha256 {model['sha256'][:12]}…) in "
-          f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}",
-          file=sys.stderr)
+          f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
+          f"by gaitlab {result['gaitlab']}", file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
     folder = RunPaths(run).eval / overrides_folder(result["overrides"]) if result["overrides"] else RunPaths(run).eval
     print(out if out is not None else folder)
@@ -173,11 +199,14 @@ def evaluate_run(
 
 def _metrics_table(mean: dict) -> str:
     """`name  value  (target value)` lines of the measured metrics; nan where no episode defines one."""
+    def number(value) -> float:  # metrics.json holds a NaN as null
+        return float("nan") if value is None else value
+
     lines = []
     for key, value in mean.items():
         if not key.endswith("_target"):
-            target = f"  (target {mean[key + '_target']:.4g})" if key + "_target" in mean else ""
-            lines.append(f"{key:<24} {value:.4g}{target}")
+            target = f"  (target {number(mean[key + '_target']):.4g})" if key + "_target" in mean else ""
+            lines.append(f"{key:<24} {number(value):.4g}{target}")
     return "\n".join(lines)
 
 
@@ -230,7 +259,7 @@ def plot(
 def render(
     run: RunFolder,
     overrides: RunOverrides = None,
-    seed: Annotated[int, typer.Option(help="Reset seed: the same episode as gaitlab eval's episode SEED.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Reset seed: the same episode as gaitlab eval's episode SEED.")] = 0,
     out: Annotated[Optional[Path], typer.Option(help="Folder to write. Default: RUN/render.",
                                                 show_default=False)] = None,
     at: Annotated[Optional[list[str]], typer.Option(
@@ -268,7 +297,8 @@ def _studies_help() -> str:
 def sweep(
     args: Annotated[list[str], typer.Argument(
         help="KIND=NAME of the study, then overrides for every run (GROUP=OPTION or KEY=VALUE), "
-             "seeds=N (seeds 0..N-1) and resume=STUDY_FOLDER.", show_default=False)],
+             "seeds=N (seeds 0..N-1), resume=STUDY_FOLDER, reuse=RUN (a finished run that is one of the jobs; "
+             "repeatable) and run.root=DIR (where the study folder goes, default runs/).", show_default=False)],
     launcher: Annotated[str, typer.Option(
         help="parallel (local processes, one core each, as many at once as there are cores) | local (one job "
              "at a time, here, all cores) | submitit-local | slurm.")] = "parallel",
@@ -278,7 +308,7 @@ def sweep(
         show_default=False)] = None,
     dry_run: Annotated[bool, typer.Option(help="Print the jobs and their estimated cost; run nothing.")] = False,
     samples_per_second: Annotated[Optional[float], typer.Option(
-        help="Training rate for --dry-run's estimate. Default: the rates measured in docs/studies.md.",
+        min=1.0, help="Training rate for --dry-run's estimate. Default: the rates measured in docs/studies.md.",
         show_default=False)] = None,
     partition: Annotated[Optional[str], typer.Option(help="SLURM partition.", show_default=False)] = None,
     time_min: Annotated[Optional[int], typer.Option(
@@ -338,8 +368,9 @@ def bench(
 def fidelity(
     overrides: Overrides = None,
     run: Annotated[Optional[Path], typer.Option(help="Replay this run's policy actions (taken at 2 kHz).")] = None,
-    seconds: Annotated[float, typer.Option(help="Length of the replayed action sequence.")] = 1.8,
-    seeds: Annotated[int, typer.Option(help="Action sequences (or reset seeds) to compare.")] = 3,
+    seconds: Annotated[float, typer.Option(min=0.3, help="Length of the replayed action sequence (the table "
+                                                         "shows every 0.3 s).")] = 1.8,
+    seeds: Annotated[int, typer.Option(min=1, help="Action sequences (or reset seeds) to compare.")] = 3,
 ) -> None:
     """Compare a physics preset such as sim=fast with the paper's 2 kHz under the same actions.
 

@@ -70,6 +70,14 @@ def group_options(group: str) -> list[str]:
     return sorted(p.stem for p in (config_dir() / group).glob("*.yaml"))
 
 
+def default_options() -> dict[str, str]:
+    """Each config group's default option, from conf/config.yaml's defaults list (without composing)."""
+    import yaml
+
+    entries = yaml.safe_load((config_dir() / "config.yaml").read_text())["defaults"]
+    return {group: option for entry in entries if isinstance(entry, dict) for group, option in entry.items()}
+
+
 def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """Composes conf/ with Hydra overrides and returns the validated, typed config.
 
@@ -297,7 +305,14 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
         raise ConfigError(f"{path}: not a readable gaitlab config ({first_line(error)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")
-    return from_container(data, overrides, allow_groups, within_ranges)
+    try:
+        return from_container(data, overrides, allow_groups, within_ranges)
+    except ConfigError as error:
+        try:  # a fault of the file itself names the file; an override's is said as it is
+            from_container(data, (), allow_groups, within_ranges)
+        except ConfigError as own:
+            raise ConfigError(f"{path}: {own}") from None
+        raise error
 
 
 def _group_option(group: str, option: str) -> dict[str, Any]:

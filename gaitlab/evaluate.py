@@ -20,7 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 import gaitlab
 from gaitlab import config as config_module
 from gaitlab import conditioning, metrics, policies
-from gaitlab.envs.biped import SineGaitEnv, observation_size
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
@@ -73,7 +73,7 @@ def evaluate(
     trained = config_module.load(paths.config)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
-    policies.check_fits(policy, observation_size(cfg))  # before any warning: a policy that cannot run is one error
+    policies.check_fits(policy, cfg)  # before any warning: a policy that cannot run is one error
     for line in untrained_values(trained, cfg):
         print(f"gaitlab: warning: {line}", file=sys.stderr)
     steps = rollouts(cfg, policy, range(episodes))
@@ -170,7 +170,7 @@ def episode_records(env: SineGaitEnv, policy: BasePolicy, seed: int,
     values) of `switches`, in time order, the named style and command values (e.g.
     ``{"style.period": 0.72}``) replace the env's, the others staying as they are.
     """
-    policies.check_fits(policy, env.observation_space.shape[0])
+    policies.check_fits(policy, env.config)
     obs, _ = env.reset(seed=seed)
     pending = sorted(switches, key=lambda switch: switch[0])
     done = False

@@ -26,10 +26,12 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.config import load as load_config
-from gaitlab.envs.biped import observation_size
+from gaitlab.conditioning import STYLE_OBSERVATION_SIZE
+from gaitlab.envs.biped import PATH_OFFSET_SIZE, observation_size, robot_observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import (BEST_EVALUATION, HISTORY_FILE, RunPaths, checkpoints, folder_written_beside, open_run,
                           read_csv, truncate_csv, write_atomic)
+from gaitlab.schema import Config
 
 MODEL_FILE = "model.zip"
 SHIPPED_FROM = "shipped.json"  # a policy shipped from another model file than best/: which one
@@ -82,15 +84,19 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
     raise RunFolderError(f"{path}: no {MODEL_FILE}, readable checkpoint or best/ policy in it yet")
 
 
-def check_fits(policy: ActorCriticPolicy, given: int) -> None:
-    """One line if the policy observes another number of values than the env gives, `given` (e.g. a
-    style-conditioned policy in an env of one fixed style: style.observed differs)."""
-    wanted = policy.observation_space.shape[0]
+def check_fits(policy: ActorCriticPolicy, cfg: Config) -> None:
+    """One line if the policy observes another number of values than the env of `cfg` gives (a policy
+    of another robot, or one whose style or path offset the config does not observe), naming the parts."""
+    wanted, given = policy.observation_space.shape[0], observation_size(cfg)
     if wanted == given:
         return
-    why = ("a policy of one fixed style does not observe a style (this config has style.observed=true)"
-           if wanted < given else "a style-conditioned policy needs style.observed=true, which this config has not")
-    raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given}: {why}")
+    parts = [f"{robot_observation_size(cfg)} of robot={cfg.robot.name}"]
+    if cfg.style.observed:
+        parts.append(f"{STYLE_OBSERVATION_SIZE} of the style (style.observed=true)")
+    if cfg.task.observe_path_offset:
+        parts.append(f"{PATH_OFFSET_SIZE} of the path offset (task.observe_path_offset=true)")
+    raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given} ({', '.join(parts)}): "
+                      "a policy runs only on the robot, and with the style and path observations, it was trained with")
 
 
 def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:
@@ -141,7 +147,7 @@ def ship(run: Path | str, target: Path | str, model: Path | str | None = None, f
     if origin.timesteps is None:
         raise RunFolderError(f"{origin.path}: a policy file without its samples; not one that training kept")
     if model is not None:
-        check_fits(policy, observation_size(load_config(source.config)))
+        check_fits(policy, load_config(source.config))
     with folder_written_beside(target) as partial:
         if model is None:
             for name in (MODEL_FILE, best.config.name, BEST_EVALUATION):

@@ -30,7 +30,7 @@ from stable_baselines3.common.policies import BasePolicy
 
 from gaitlab import config as config_module
 from gaitlab import criteria, metrics, policies
-from gaitlab.envs.biped import SineGaitEnv, observation_size
+from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.envs.dynamics import noise_amplitudes
 from gaitlab.envs.robot import build_model
 from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, step_record
@@ -71,7 +71,7 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     # The nominal model (a randomized run's too), where only falls end an episode.
     cfg = config_module.load(paths.config, ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
     policy, _ = policies.load(paths.root, cfg.train.device)
-    policies.check_fits(policy, observation_size(cfg))
+    policies.check_fits(policy, cfg)
     if ranged(cfg.style) or ranged(cfg.command):
         raise GaitlabError(f"{paths.root}: trained on ranges of styles or commands; the robustness protocol needs "
                            "one style and one command (evaluate a fixed-style run)")

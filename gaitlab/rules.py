@@ -46,6 +46,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("task.max_velocity_scale", _positive_or_null, "must be a positive speed in m/s, or null for the paper's scale"),
     ("task.episode_steps", _positive, "must be a positive integer"),
     *((f"train.{key}", _positive, "must be a positive integer") for key in ("total_timesteps", "n_envs", "checkpoint_every")),
+    ("train.seed", lambda value, cfg: 0 <= value < 2**32, "must be an integer in [0, 2**32 - 1]"),
     ("train.eval_episodes", lambda value, cfg: value >= 0, "must be >= 0"),
     ("train.eval_every", lambda value, cfg: value >= 0, "must be >= 0 (0 = no evaluations)"),
     ("train.eval_episodes_during", _positive, "must be a positive integer"),
@@ -87,6 +88,8 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("dynamics.push_interval", lambda value, cfg: value is None or (cfg.dynamics.push_velocity is None) != (cfg.dynamics.push_force is None),
      "needs one of dynamics.push_velocity (kicks) and dynamics.push_force (held forces)"),
     ("robot.mjcf", lambda value, cfg: value is None or Path(value).is_file(), "must be an existing MJCF file"),
+    ("run.name", lambda value, cfg: value is None or (Path(value).name == value and value not in ("", ".", "..")),
+     "must be a folder name inside run.root (no / or ..), or null for one made from the config"),
 )
 
 

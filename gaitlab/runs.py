@@ -155,6 +155,9 @@ def read_history(run: RunPaths) -> list[dict[str, Any]]:
 def open_run(path: Path | str) -> RunPaths:
     """An existing run folder, or a one-line error saying what is wrong with it."""
     run = RunPaths(Path(path))
+    if run.root.is_file():  # e.g. RUN/model.zip: commands that take a model file name it with an option
+        raise RunFolderError(f"{run.root}: a file, not a run folder; give the folder that holds it "
+                             "(gaitlab eval takes another model file with --checkpoint FILE)")
     if not run.root.is_dir():
         raise RunFolderError(f"{run.root}: no such run folder")
     if not run.config.is_file():

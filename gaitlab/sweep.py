@@ -66,6 +66,8 @@ def plan(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptio
         for override in request.overrides:
             if override_key(override) in ("train.threads", "train.torch_threads"):
                 raise ConfigError(f"{override}: with --launcher {options.launcher}, set threads with --threads-per-job")
+    if request.resume is not None:
+        _check_same_jobs(request.resume, jobs)
     configs = compose_jobs(jobs)
     return Plan(request, study, jobs, configs, match_reused(request.reuse, jobs, configs))
 
@@ -210,10 +212,9 @@ def read_jobs(folder: Path) -> list[Job]:
 
 
 def _study_folder(study_plan: Plan) -> Path:
-    """The new study folder with its study.yaml, or the resume= one after checking it holds the same jobs."""
+    """The new study folder with its study.yaml, or the resume= one (`plan` checked its jobs)."""
     request, study, jobs = study_plan.request, study_plan.study, study_plan.jobs
     if request.resume is not None:
-        _check_same_jobs(request.resume, jobs)
         return request.resume
     root = request.root or Path(study_plan.configs[jobs[0].name].run.root)
     folder = root / f"{study.kind}-{study.name}-{datetime.now():%Y%m%d-%H%M%S}"

@@ -108,6 +108,7 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
         done = "is complete" if status.get("state") == COMPLETED else "has more samples than that"
         raise RunFolderError(f"{run.root} {done}, with {timesteps} of train.total_timesteps="
                              f"{cfg.train.total_timesteps}; raise train.total_timesteps to continue it")
+    _check_complete_run_can_go_on(run, status, timesteps, changed, venv)
     # Only now that the resume will happen is anything in the run changed.
     for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
         path.rename(path.with_name(path.name + ".unreadable"))
@@ -124,6 +125,27 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     return _learn(cfg, run, model, wall_offset)
 
 
+def _check_complete_run_can_go_on(run: RunPaths, status: dict, timesteps: int, changed: dict, venv) -> None:
+    """Refuses to resume a completed run whose end no checkpoint holds (a finished run as the
+    repository keeps it: resuming would drop its logs after the newest checkpoint, or all of them;
+    a torn checkpoint of its end still falls back to the one before), or one that its stopping rule
+    ended, unless the rule is changed."""
+    ended = int(status.get("timesteps", 0))
+    if status.get("state") != COMPLETED:
+        return
+    kept = checkpoints(run)
+    if (kept[-1][0] if kept else 0) < ended:
+        venv.close()
+        newest = f"its newest checkpoint is at {timesteps}" if timesteps else "it keeps no checkpoint"
+        raise RunFolderError(f"{run.root} is complete at {ended} samples and {newest}: resuming would drop "
+                             "the samples after it; start a new run from one of its checkpoints instead "
+                             "(gaitlab train resume=RUN/checkpoints/step_N.zip)")
+    if status.get("stopped") and "train.stop_after_in_style" not in changed:
+        venv.close()
+        raise RunFolderError(f"{run.root} is complete: {status['stopped']}, at {ended} samples; to train it on, "
+                             "add train.stop_after_in_style=null (or a larger K)")
+
+
 def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
     """Starts a new run from another run's checkpoint, with `overrides`, and trains it on like `resume`.
 
@@ -133,6 +155,8 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     """
     checkpoint = Path(checkpoint)
     timesteps = checkpoint_timesteps(checkpoint)
+    if timesteps is not None and checkpoint.parent.name == "checkpoints" and not checkpoint.is_file():
+        raise RunFolderError(f"{checkpoint}: no such checkpoint")
     if timesteps is None or not checkpoint.is_file() or checkpoint.parent.name != "checkpoints":
         raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
     source = open_run(checkpoint.parent.parent)
@@ -299,6 +323,9 @@ def check_can_train(cfg: Config) -> None:
     if cfg.train.tensorboard and importlib.util.find_spec("tensorboard") is None:
         raise ConfigError("train.tensorboard=true needs the tensorboard package: pip install tensorboard "
                           "(in a checkout: pip install -e '.[tensorboard]')")
+    if cfg.train.device.startswith("cuda") and not torch.cuda.is_available():
+        raise ConfigError(f"train.device={cfg.train.device}: this torch ({torch.__version__}) sees no CUDA device; "
+                          "use train.device=cpu (the default)")
 
 
 def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:

@@ -75,6 +75,9 @@ def test_fields_are_overridable_and_typed():
     ("task.max_velocity_scale=0", "task.max_velocity_scale=0.0: must be a positive speed"),
     ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
     ("train.n_envs=-2", "train.n_envs=-2"),
+    ("train.seed=-1", "train.seed=-1: must be an integer in [0, 2**32 - 1]"),
+    ("run.name=a/b", "run.name=a/b: must be a folder name inside run.root"),
+    ("run.name=..", "run.name=..: must be a folder name inside run.root"),
     ("robot.mjcf=/no/such/cassie.xml", "robot.mjcf=/no/such/cassie.xml: must be an existing MJCF file"),
     ("sim.timestep=0.0007", "sim.control_period=0.03: must be a whole number"),
     ("nonsense", "overrides look like key=value"),
@@ -98,6 +101,13 @@ def test_loading_a_corrupt_config_is_one_line(tmp_path):
     path.write_text("style: [unclosed\n")
     with pytest.raises(ConfigError, match="config.yaml: not a readable gaitlab config"):
         load(path)
+    save(compose([]), path)
+    path.write_text(path.read_text().replace("  name: paper\n", "", 1))  # torn: a key missing
+    with pytest.raises(ConfigError, match=r"config.yaml: style.name: .*missing"):
+        load(path)
+    save(compose([]), path)
+    with pytest.raises(ConfigError, match=r"^style.period=0.0: must be > 0"):  # an override's fault is the override's
+        load(path, ["style.period=0"])
 
 
 def test_setting_one_way_of_setting_the_rate_replaces_the_other():

@@ -109,6 +109,8 @@ def test_a_folder_of_a_study_and_loose_runs_plots_each_set(tiny_study, tiny_run,
         "pelvis_paths.png", "pelvis_paths.pdf", "foot_heights.png", "foot_heights.pdf"}}
     warning = capsys.readouterr().err
     assert warning.count("\n") == 1 and "skipping" in warning and "just-started" in warning
+    with pytest.raises(RunFolderError, match="none of its runs could be read"):  # only unreadable runs: an error
+        plots.plot_path(empty.root, tmp_path / "nothing")
 
 
 def test_a_run_with_a_torn_log_and_no_evaluation_is_plotted_as_far_as_it_goes(tiny_run, tmp_path):

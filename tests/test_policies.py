@@ -100,3 +100,14 @@ def test_ship_another_model_file_of_the_run_as_the_policy_alone(tiny_run, tmp_pa
     with pytest.raises(ConfigError, match="the policy observes 43 values, the env of this config gives 46"):
         policies.ship(tiny_run, tmp_path / "unfit", model=run.model, force=True)
     assert not (tmp_path / "foreign").exists() and not (tmp_path / "unfit").exists()
+
+
+def test_a_policy_on_another_robot_or_observation_is_one_line_naming_the_parts(trained_run):
+    policy, _ = policies.load(trained_run / "model.zip")  # Cassie's 43 observations
+    with pytest.raises(ConfigError, match=r"observes 43 values, the env of this config gives 39 \(39 of "
+                                          r"robot=berkeley_humanoid\): a policy runs only on the robot"):
+        policies.check_fits(policy, config.compose(["robot=berkeley_humanoid"]))
+    with pytest.raises(ConfigError, match=r"gives 48 \(43 of robot=cassie, 3 of the style \(style.observed=true\), "
+                                          r"2 of the path offset"):
+        policies.check_fits(policy, config.compose(["style=range", "task.observe_path_offset=true"]))
+    policies.check_fits(policy, config.compose([]))

@@ -61,6 +61,9 @@ def test_open_run_explains_what_is_wrong(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(RunFolderError, match="not a gaitlab run"):
         runs.open_run(tmp_path / "empty")
+    (tmp_path / "empty" / "model.zip").write_bytes(b"")
+    with pytest.raises(RunFolderError, match="model.zip: a file, not a run folder; .*--checkpoint FILE"):
+        runs.open_run(tmp_path / "empty" / "model.zip")
 
 
 def test_status_is_merged_and_transient_fields_dropped(tmp_path):

@@ -253,6 +253,11 @@ def test_resume_of_another_study_or_other_overrides_is_refused(tmp_path, fake):
         sweep.run_study([*TINY_STUDY, "sim=fast", f"resume={folder}"], LOCAL)
     with pytest.raises(RunFolderError, match="not a gaitlab study folder"):
         sweep.run_study([*TINY_STUDY, f"resume={tmp_path}"], LOCAL)
+    # --dry-run checks the same before it prices anything
+    with pytest.raises(RunFolderError, match="has other overrides"):
+        sweep.dry_run([*TINY_STUDY, "sim=fast", f"resume={folder}"], LOCAL)
+    with pytest.raises(RunFolderError, match="not a gaitlab study folder"):
+        sweep.dry_run([*TINY_STUDY, f"resume={tmp_path / 'nope'}"], LOCAL)
 
 
 def test_cli_forwards_arguments_and_options_to_one_library_call(monkeypatch, tmp_path):

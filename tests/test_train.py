@@ -14,7 +14,7 @@ import pytest
 from gaitlab import runs
 from gaitlab.config import compose, load
 from gaitlab.envs.biped import SineGaitEnv
-from gaitlab.errors import RunFailed
+from gaitlab.errors import RunFailed, RunFolderError
 from gaitlab.runs import checkpoints
 from gaitlab.train import resume, train
 
@@ -70,6 +70,29 @@ def test_resume_of_a_finished_run_says_how_to_extend_it(tiny_overrides):
     run = train(compose([*tiny_overrides, "train.total_timesteps=256", "run.name=done"]))
     with pytest.raises(Exception, match="is complete, .*raise train.total_timesteps"):
         resume(run.root)
+
+
+def test_a_finished_run_without_its_end_or_stopped_by_its_rule_is_not_resumed(tiny_overrides):
+    run = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.checkpoint_every=256", "run.name=kept"]))
+    before = {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()}
+    checkpoints(run)[-1][1].unlink()  # the repository keeps a finished run's policy, not its final checkpoint
+    with pytest.raises(RunFolderError, match=r"is complete at 512 samples and its newest checkpoint is at 256"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    for _, path in checkpoints(run):
+        path.unlink()
+    with pytest.raises(RunFolderError, match="is complete at 512 samples and it keeps no checkpoint"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    assert {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()} == before
+
+    stopped = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.eval_every=100000", "train.stop_after_in_style=4", "run.name=stopped"]))
+    status = runs.read_status(stopped)
+    runs.write_status(stopped, runs.COMPLETED, timesteps=status["timesteps"],
+                      stopped="walked in style in 4 evaluations in a row")
+    with pytest.raises(RunFolderError, match="is complete: walked in style in 4 evaluations in a row, .*"
+                                             "train.stop_after_in_style=null"):
+        resume(stopped.root, ["train.total_timesteps=1024"])
+    resume(stopped.root, ["train.total_timesteps=1024", "train.stop_after_in_style=null"])
+    assert runs.read_status(stopped)["timesteps"] >= 1024
 
 
 def test_a_run_stopped_after_its_last_sample_but_not_marked_completed_is_completed_by_resume(tiny_overrides):
@@ -146,7 +169,8 @@ def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
     (["style.double_support_ratio=1.2"], "style.double_support_ratio=1.2: must be in [0, 1)"),
     (["style.period=-1"], "style.period=-1.0: must be > 0"),
     (["resume=nowhere"], "nowhere: no such run folder"),
-    (["resume=nowhere/checkpoints/step_000000000512.zip"], "not a checkpoint"),
+    (["resume=nowhere/checkpoints/step_000000000512.zip"], "no such checkpoint"),
+    (["resume=nowhere/model.zip"], "not a checkpoint"),
 ])
 def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, args, fragment):
     process = _gaitlab("train", *args, f"run.root={tmp_path / 'runs'}", cwd=tmp_path)
@@ -308,3 +332,16 @@ def test_tensorboard_without_its_package_is_refused_before_a_run_folder_is_made(
     with pytest.raises(ConfigError, match="^train.tensorboard=true needs the tensorboard package"):
         train(compose([*tiny_overrides, "train.tensorboard=true", "run.name=tb"]))
     assert not (Path(tiny_overrides[-1].split("=", 1)[1]) / "tb").exists()
+
+
+def test_cli_train_ends_with_the_final_evaluations_metrics(tmp_path):
+    from typer.testing import CliRunner
+
+    from gaitlab.cli import app
+    from tests.helpers import TINY
+
+    result = CliRunner().invoke(app, ["train", *TINY, "train.eval_episodes=1", "task.episode_steps=20",
+                                      "train.total_timesteps=512", f"run.root={tmp_path}", "run.name=r"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.strip().splitlines()[-1] == str(tmp_path / "r")
+    assert "final policy, 1 deterministic episodes" in result.stderr and "(target 0.12)" in result.stderr

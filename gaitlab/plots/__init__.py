@@ -52,7 +52,7 @@ def plot_path(path: Path | str, out: Path | str | None = None) -> list[Path]:
         The files written.
 
     Raises:
-        RunFolderError: `path` is missing or holds no run.
+        RunFolderError: `path` is missing, holds no run, or none of its runs can be read.
     """
     path = Path(path)
     if not path.is_dir():
@@ -66,6 +66,8 @@ def plot_path(path: Path | str, out: Path | str | None = None) -> list[Path]:
         runs = [run for run in (load_run(paths) for paths in found) if run is not None]
         if runs:
             written += save_figures(runs, out / name, root=path)
+    if not written:
+        raise RunFolderError(f"{path}: none of its runs could be read (see the lines above); nothing plotted")
     return written
 
 
