@@ -252,3 +252,10 @@ def test_the_summary_names_the_runs_that_have_not_walked_yet():
     table["walks_at_end"] = [True, False]
     table["samples_to_walk"] = [2097152.0, float("nan")]
     assert "No evaluation during training has walked yet: falling." in plots.summary_markdown(table)
+
+
+def test_a_run_with_a_torn_status_is_loaded_from_its_logs_and_says_so(tiny_run, capsys):
+    RunPaths(tiny_run).status.write_text('{"state": "compl')
+    run = plots.load_run(RunPaths(tiny_run))
+    assert run.state == "" and run.samples == pd.read_csv(RunPaths(tiny_run).episodes).timesteps.max()
+    assert "status.json: unreadable" in capsys.readouterr().err

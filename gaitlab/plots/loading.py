@@ -96,9 +96,11 @@ def load_run(paths: RunPaths) -> Optional[RunData]:
         _warn(f"skipping {paths.root}: no episodes logged and no evaluation yet")
         return None
     status = read_status(paths)
+    if not status and paths.status.is_file():
+        _warn(f"{paths.status}: unreadable; its run's state and samples are taken from its logs")
     samples = status.get("timesteps", int(episodes["timesteps"].max()) if len(episodes) else None)
     # A shipped policy (assets/policies/NAME) has a model but no status of a run in progress.
-    state = str(status.get("state", SHIPPED if paths.model.is_file() else ""))
+    state = str(status.get("state", SHIPPED if paths.model.is_file() and not paths.status.is_file() else ""))
     return RunData(paths, cfg, state, samples, episodes, progress, steps, result, evaluations, grid,
                    _read_json(paths.eval / f"{EVAL_ROBUSTNESS}.json", "robustness columns"))
 
