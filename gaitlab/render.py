@@ -172,6 +172,12 @@ def _switches(config_path: Path, cfg: Config, overrides: list[str], schedule) ->
     if schedule and cfg.task.resample_every:
         raise GaitlabError("--at and task.resample_every both change the style during an episode; "
                            "set task.resample_every=null to follow the schedule")
+    from gaitlab.evaluate import untrained_values  # MuJoCo: only once MUJOCO_GL is settled, as here
+
+    trained = config_module.load(config_path)
+    asked = untrained_values(trained, cfg)  # what the overrides ask beyond training, as eval says it
+    for line in asked:
+        print(f"gaitlab: warning: {line}", file=sys.stderr)
     allowed = {f"style.{key}" for key in STYLE_KEYS} | {f"command.{key}" for key in COMMAND_KEYS}
     duration = cfg.task.episode_steps * cfg.sim.control_period
     switches, named = [], []
@@ -187,6 +193,9 @@ def _switches(config_path: Path, cfg: Config, overrides: list[str], schedule) ->
                   for key in dict.fromkeys(override_key(o) for o in keys)}
         if any(is_range(value) for value in values.values()):
             raise GaitlabError(f"{where}: a switch sets numbers, not ranges")
+        for line in untrained_values(trained, at):
+            if line not in asked:
+                print(f"gaitlab: warning: {where}: {line}", file=sys.stderr)
         switches.append((time, values))
     return switches
 

@@ -34,9 +34,12 @@ def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
 
 
 @needs_gl
-def test_a_scheduled_render_has_one_snapshot_per_part_and_a_titled_strip_of_them(tiny_run):
+def test_a_scheduled_render_has_one_snapshot_per_part_and_a_titled_strip_of_them(tiny_run, capfd):
     files = render.render(tiny_run, overrides=["task.episode_steps=6"],
                           schedule=[(0.09, ["style.clearance=0.2", "style.period=0.72"])])
+    # the fixed-style policy is asked for a style it never trained at: said, as gaitlab eval says it
+    assert "--at 0.09:style.clearance=0.2,style.period=0.72: style.clearance=0.2: the policy trained at 0.12 only" \
+        in capfd.readouterr().err
     video, *snapshots, strip_png, strip_pdf = files
     assert len(snapshots) == 2 and all(s.name.startswith("left_foot_peak_t") for s in snapshots)
     first, second = (float(s.name.removeprefix("left_foot_peak_t").removesuffix("s.png")) for s in snapshots)
