@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -113,6 +114,9 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     trained = config_module.load(paths.config)
     policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
+    if len(points) == 1:
+        print(f"gaitlab: warning: {paths.root} trained at one style and command (no ranges): its grid is that one "
+              "point", file=sys.stderr)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="points")
     rows = []

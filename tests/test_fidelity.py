@@ -23,3 +23,11 @@ def test_the_worst_divergence_is_the_largest_of_each_seeds_at_each_time():
 def test_a_grid_refuses_overrides_before_it_evaluates(tiny_run):
     with pytest.raises(GaitlabError, match="^style.clearance=0.2: the grid evaluates the policy at its own points"):
         evaluate_grid(tiny_run, overrides=["style.clearance=0.2"])
+
+
+def test_a_grid_of_a_fixed_style_run_is_its_one_point_and_says_so(tiny_run, tmp_path, capsys):
+    import pandas as pd
+
+    evaluate_grid(tiny_run, episodes=1, out=tmp_path)
+    assert len(pd.read_csv(tmp_path / "grid.csv")) == 1
+    assert "trained at one style and command (no ranges): its grid is that one point" in capsys.readouterr().err
