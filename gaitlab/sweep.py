@@ -181,7 +181,8 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
         seconds += left / (samples_per_second or _measured_rate(cfg))
         where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
         lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
-    lines.append(f"cost: {samples:,} samples, about {seconds / 3600:.1f} machine-hours at {_rate_text(samples_per_second)}")
+    cost = f"{seconds / 3600:.1f} machine-hours" if seconds >= 3600 else f"{seconds / 60:.0f} machine-minutes"
+    lines.append(f"cost: {samples:,} samples, about {cost} at {_rate_text(samples_per_second)}")
     return "\n".join(lines)
 
 
