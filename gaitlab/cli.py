@@ -383,6 +383,10 @@ def fidelity(
         candidate = compose(overrides or [])
         worst = worst_divergence(candidate, run, seconds, seeds)
     source = f"policy of {run}" if run is not None else "smooth random actions"
+    ended = float(worst.index[-1])
+    if ended < seconds - candidate.sim.control_period / 2:  # rollout_states stops where an episode ends
+        print(f"gaitlab: the rollouts end at {ended:g} s of {seconds:g}: the episodes ended (a fall) under "
+              "these actions", file=sys.stderr)
     print(f"sim={candidate.sim.name} vs sim=paper, {source}, worst of {seeds} seeds (mm):")
     marks = [t for t in worst.index if round(t / 0.3, 6).is_integer()]
     print((worst.loc[marks] * 1000).round(2).to_string())

@@ -31,3 +31,14 @@ def test_a_grid_of_a_fixed_style_run_is_its_one_point_and_says_so(tiny_run, tmp_
     evaluate_grid(tiny_run, episodes=1, out=tmp_path)
     assert len(pd.read_csv(tmp_path / "grid.csv")) == 1
     assert "trained at one style and command (no ranges): its grid is that one point" in capsys.readouterr().err
+
+
+def test_cli_fidelity_says_where_the_rollouts_end_before_the_asked_seconds():
+    from typer.testing import CliRunner
+
+    from gaitlab.cli import app
+
+    result = CliRunner().invoke(app, ["fidelity", "sim=fast", "--seconds", "3", "--seeds", "1"])
+    assert result.exit_code == 0, result.output
+    assert "the rollouts end at" in result.stderr and "of 3: the episodes ended" in result.stderr
+    assert "worst of 1 seeds" in result.stdout
