@@ -161,7 +161,7 @@ def evaluate_run(
     command.vx=0.3 command.vy=0.1; a value outside the trained range is refused.
     """
     with _reported_errors():
-        from gaitlab.evaluate import evaluate, overrides_folder
+        from gaitlab.evaluate import evaluate, results_folder
         from gaitlab.runs import RunPaths
 
         if robustness:
@@ -193,8 +193,7 @@ def evaluate_run(
           f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
           f"by gaitlab {result['gaitlab']}", file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
-    folder = RunPaths(run).eval / overrides_folder(result["overrides"]) if result["overrides"] else RunPaths(run).eval
-    print(out if out is not None else folder)
+    print(out if out is not None else results_folder(RunPaths(run), result["overrides"], checkpoint, Path(model["path"])))
 
 
 def _metrics_table(mean: dict) -> str:

@@ -23,7 +23,7 @@ from gaitlab import conditioning, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, open_run, write_atomic
+from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
 from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
@@ -82,9 +82,17 @@ def evaluate(
         episode["asked"] = {column: float(rows[column].iloc[0]) for column in (*metrics.STYLE_COLUMNS,
                                                                                *metrics.COMMAND_COLUMNS)}
     result = {**result, **provenance(source, overrides)}
-    default = paths.eval / overrides_folder(overrides) if overrides else paths.eval
-    _write_results(Path(out) if out is not None else default, steps, result, cfg)
+    _write_results(Path(out) if out is not None else results_folder(paths, overrides, checkpoint, source.path),
+                   steps, result, cfg)
     return result
+
+
+def results_folder(paths: RunPaths, overrides: Sequence[str], checkpoint: Path | str | None, model: Path) -> Path:
+    """Where `evaluate` writes without `out`: RUN/eval, or RUN/eval/best where the run's own policy came
+    from best/ (a finished run that keeps no model.zip: the final policy's evaluation stays), and under
+    it a folder per set of overrides."""
+    base = paths.eval / "best" if checkpoint is None and Path(model) == paths.best_model else paths.eval
+    return base / overrides_folder(overrides) if overrides else base
 
 
 def overrides_folder(overrides: Sequence[str]) -> str:

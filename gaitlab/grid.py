@@ -23,7 +23,7 @@ from gaitlab import config as config_module
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, EVAL_OFF_GRID, open_run, write_atomic
-from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
+from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range, ranged
 
 # The grid's values where the run trained on a range: the paper's styles (Fig. 7-10) and the midpoints
 # between them, and its three commands (Fig. 4-6). Values outside the run's range are left out.
@@ -114,9 +114,9 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     trained = config_module.load(paths.config)
     policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
-    if len(points) == 1:
+    if not ranged(trained.style) and not ranged(trained.command):
         print(f"gaitlab: warning: {paths.root} trained at one style and command (no ranges): its grid is that one "
-              "point", file=sys.stderr)
+              "point, however many are asked", file=sys.stderr)
     model = build_model(trained.robot, trained.sim)  # every point has the run's physics: compile it once
     progress = Progress(len(points), unit="points")
     rows = []

@@ -77,9 +77,9 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
         print(f"gaitlab: {path} has no {MODEL_FILE} yet; using its newest checkpoint {checkpoint.name}",
               file=sys.stderr)
         return loaded
-    best = RunPaths(path).best / MODEL_FILE
+    best = RunPaths(path).best_model
     if best.is_file():
-        print(f"gaitlab: {path} keeps no {MODEL_FILE} or checkpoint; using its best/ policy", file=sys.stderr)
+        print(f"gaitlab: {path} keeps no {MODEL_FILE} or readable checkpoint; using its best/ policy", file=sys.stderr)
         return _load_file(best, device)
     raise RunFolderError(f"{path}: no {MODEL_FILE}, readable checkpoint or best/ policy in it yet")
 

@@ -133,12 +133,15 @@ def scheduled_snapshot_steps(height: np.ndarray, contact: np.ndarray, starts: Se
 def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path | str | None,
                  schedule: Sequence[tuple[float, Sequence[str]]]) -> list[Path]:
     # Imports MuJoCo, so only after MUJOCO_GL is settled.
-    from gaitlab.policies import load
+    from gaitlab.policies import check_fits, load
 
     paths = open_run(run)
     cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
-    switches = _switches(paths.config, cfg, list(overrides), schedule)
+    switches, warnings = _switches(paths.config, cfg, list(overrides), schedule)
     policy, _ = load(paths.root, cfg.train.device)
+    check_fits(policy, cfg)  # a policy that cannot run is one error, before any warning
+    for line in warnings:
+        print(f"gaitlab: warning: {line}", file=sys.stderr)
     folder = Path(out) if out is not None else paths.render
     folder.mkdir(parents=True, exist_ok=True)
     env = gaitlab.make_env(cfg)
@@ -166,18 +169,20 @@ def snapshot_title(row: dict[str, Any]) -> str:
             f"v ({row['command_vx']:.2f}, {row['command_vy']:.2f}) m/s")
 
 
-def _switches(config_path: Path, cfg: Config, overrides: list[str], schedule) -> list[tuple[float, dict[str, float]]]:
+def _switches(config_path: Path, cfg: Config, overrides: list[str],
+              schedule) -> tuple[list[tuple[float, dict[str, float]]], list[str]]:
     """The values each switch of `schedule` sets, checked (e.g. against a conditioned run's ranges)
-    before minutes of rendering. Switches add up: a key keeps its value until a later switch changes it."""
+    before minutes of rendering, and the warnings to give: what the overrides and each switch ask of
+    the policy beyond its training, as gaitlab eval says it, each once. Switches add up: a key keeps
+    its value until a later switch changes it."""
     if schedule and cfg.task.resample_every:
         raise GaitlabError("--at and task.resample_every both change the style during an episode; "
                            "set task.resample_every=null to follow the schedule")
     from gaitlab.evaluate import untrained_values  # MuJoCo: only once MUJOCO_GL is settled, as here
 
     trained = config_module.load(config_path)
-    asked = untrained_values(trained, cfg)  # what the overrides ask beyond training, as eval says it
-    for line in asked:
-        print(f"gaitlab: warning: {line}", file=sys.stderr)
+    said = untrained_values(trained, cfg)
+    warnings = list(said)
     allowed = {f"style.{key}" for key in STYLE_KEYS} | {f"command.{key}" for key in COMMAND_KEYS}
     duration = cfg.task.episode_steps * cfg.sim.control_period
     switches, named = [], []
@@ -193,11 +198,12 @@ def _switches(config_path: Path, cfg: Config, overrides: list[str], schedule) ->
                   for key in dict.fromkeys(override_key(o) for o in keys)}
         if any(is_range(value) for value in values.values()):
             raise GaitlabError(f"{where}: a switch sets numbers, not ranges")
-        for line in untrained_values(trained, at):
-            if line not in asked:
-                print(f"gaitlab: warning: {where}: {line}", file=sys.stderr)
+        for line in untrained_values(trained, at):  # of this switch's own values
+            if line.startswith(tuple(f"{key}=" for key in values)) and line not in said:
+                said.append(line)
+                warnings.append(f"{where}: {line}")
         switches.append((time, values))
-    return switches
+    return switches, warnings
 
 
 def _frame(renderer, env, shadows_and_reflections: bool) -> np.ndarray:

@@ -22,13 +22,10 @@ SHIN_TOLERANCE = 0.001  # rad^2, eq. 7
 TERMINATION_PENALTY = -10.0  # eq. 8
 
 
-def nominal_imitation(target_heights: np.ndarray, foot_heights: np.ndarray,
-                      tolerance: float = IMITATION_TOLERANCE) -> np.ndarray | float:
-    """r_I* (eq. 2): exp(-sum_i (h_ref_i - h_foot_i)^2 / 0.05^2) over both feet.
-
-    Another robot passes the 0.05 m in its own scale (`imitation_tolerance`), so that feet that do not
-    lift cost it as much imitation reward as they cost Cassie.
-    """
+def nominal_imitation(target_heights: np.ndarray, foot_heights: np.ndarray, tolerance: float) -> np.ndarray | float:
+    """r_I* (eq. 2): exp(-sum_i (h_ref_i - h_foot_i)^2 / tolerance^2) over both feet; the tolerance is
+    the paper's 0.05 m in the robot's scale (`imitation_tolerance`), so that feet that do not lift cost
+    another robot as much imitation reward as they cost Cassie."""
     error = np.sum((np.asarray(target_heights) - np.asarray(foot_heights)) ** 2, axis=-1)
     return np.exp(-error / tolerance**2)
 

@@ -89,6 +89,11 @@ class RunPaths:
         return self.root / "best"
 
     @property
+    def best_model(self) -> Path:
+        """best/model.zip: the policy alone; what a finished run keeps in the repository."""
+        return self.best / "model.zip"
+
+    @property
     def render(self) -> Path:
         return self.root / "render"
 
@@ -156,8 +161,8 @@ def open_run(path: Path | str) -> RunPaths:
     """An existing run folder, or a one-line error saying what is wrong with it."""
     run = RunPaths(Path(path))
     if run.root.is_file():  # e.g. RUN/model.zip: commands that take a model file name it with an option
-        raise RunFolderError(f"{run.root}: a file, not a run folder; give the folder that holds it "
-                             "(gaitlab eval takes another model file with --checkpoint FILE)")
+        raise RunFolderError(f"{run.root}: a file, not a run folder; give the folder that holds it (a command "
+                             "that takes a model file names it with an option, e.g. gaitlab eval --checkpoint FILE)")
     if not run.root.is_dir():
         raise RunFolderError(f"{run.root}: no such run folder")
     if not run.config.is_file():

@@ -57,6 +57,8 @@ def plan(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOptio
 
     Raises:
         ConfigError: an unknown study, option or key (one line), before anything is created.
+        RunFolderError: a resume= folder that is not a study of these jobs, or a reuse= run that cannot
+            stand for one.
     """
     options.validate()
     request = parse_request(args)
@@ -85,9 +87,12 @@ def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Co
     for path in paths:
         run = open_run(path)
         status = read_status(run)
-        if status.get("state") != COMPLETED or not (run.model.is_file() or RunPaths(run.best).model.is_file()):
-            raise RunFolderError(f"reuse={path}: not a finished run (its status.json must say completed, "
-                                 "with model.zip or best/model.zip); finish it with gaitlab train resume=… first")
+        if status.get("state") != COMPLETED:
+            raise RunFolderError(f"reuse={path}: not a finished run (its status.json says {status.get('state')}); "
+                                 f"finish it with gaitlab train resume={path} first")
+        if not (run.model.is_file() or run.best_model.is_file()):
+            raise RunFolderError(f"reuse={path}: a finished run that keeps no policy to import (no model.zip or "
+                                 "best/model.zip)")
         theirs = config_module.experiment(config_module.load(run.config))
         differences = {name: sorted(key for key in theirs.keys() | job.keys() if theirs.get(key) != job.get(key))
                        for name, job in wanted.items()}
@@ -181,8 +186,9 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
         seconds += left / (samples_per_second or _measured_rate(cfg))
         where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
         lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
-    cost = f"{seconds / 3600:.1f} machine-hours" if seconds >= 3600 else f"{seconds / 60:.0f} machine-minutes"
-    lines.append(f"cost: {samples:,} samples, about {cost} at {_rate_text(samples_per_second)}")
+    cost = (f"about {seconds / 3600:.1f} machine-hours" if seconds >= 3600 else
+            f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
+    lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second)}")
     return "\n".join(lines)
 
 

@@ -99,16 +99,12 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     if being_trained(run):
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
-    model, timesteps, unreadable = _load_latest_checkpoint(run, cfg, venv)
-    # A run stopped after its last sample, before it was marked completed, is completed now; one that
-    # is complete, or a budget lowered below its samples, is refused.
-    if timesteps >= cfg.train.total_timesteps and (status.get("state") == COMPLETED
-                                                   or "train.total_timesteps" in changed):
+    try:
+        model, timesteps, unreadable = _load_latest_checkpoint(run, cfg, venv)
+        _check_can_go_on(run, status, timesteps, before, cfg, changed)
+    except BaseException:
         venv.close()
-        done = "is complete" if status.get("state") == COMPLETED else "has more samples than that"
-        raise RunFolderError(f"{run.root} {done}, with {timesteps} of train.total_timesteps="
-                             f"{cfg.train.total_timesteps}; raise train.total_timesteps to continue it")
-    _check_complete_run_can_go_on(run, status, timesteps, changed, venv)
+        raise
     # Only now that the resume will happen is anything in the run changed.
     for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
         path.rename(path.with_name(path.name + ".unreadable"))
@@ -125,25 +121,27 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     return _learn(cfg, run, model, wall_offset)
 
 
-def _check_complete_run_can_go_on(run: RunPaths, status: dict, timesteps: int, changed: dict, venv) -> None:
-    """Refuses to resume a completed run whose end no checkpoint holds (a finished run as the
-    repository keeps it: resuming would drop its logs after the newest checkpoint, or all of them;
-    a torn checkpoint of its end still falls back to the one before), or one that its stopping rule
-    ended, unless the rule is changed."""
-    ended = int(status.get("timesteps", 0))
-    if status.get("state") != COMPLETED:
-        return
-    kept = checkpoints(run)
-    if (kept[-1][0] if kept else 0) < ended:
-        venv.close()
-        newest = f"its newest checkpoint is at {timesteps}" if timesteps else "it keeps no checkpoint"
-        raise RunFolderError(f"{run.root} is complete at {ended} samples and {newest}: resuming would drop "
-                             "the samples after it; start a new run from one of its checkpoints instead "
-                             "(gaitlab train resume=RUN/checkpoints/step_N.zip)")
-    if status.get("stopped") and "train.stop_after_in_style" not in changed:
-        venv.close()
+def _check_can_go_on(run: RunPaths, status: dict, timesteps: int, before: Config, cfg: Config, changed: dict) -> None:
+    """Refuses a resume from `timesteps` (the newest readable checkpoint) that cannot continue the run:
+    a budget lowered below its samples; a completed run at its budget; a completed run whose end no
+    readable checkpoint holds (a finished run as the repository keeps it, or its final checkpoint
+    torn: resuming would drop its logs after that checkpoint and replace its model); and one that its
+    stopping rule ended, unless the rule is lifted or raised. A run stopped after its last sample,
+    before it was marked completed, goes on (to be completed)."""
+    complete, ended = status.get("state") == COMPLETED, int(status.get("timesteps", 0))
+    if timesteps >= cfg.train.total_timesteps and (complete or "train.total_timesteps" in changed):
+        done = "is complete" if complete else "has more samples than that"
+        raise RunFolderError(f"{run.root} {done}, with {timesteps} of train.total_timesteps="
+                             f"{cfg.train.total_timesteps}; raise train.total_timesteps to continue it")
+    if complete and timesteps < ended:
+        how = (f"its newest readable checkpoint is at {timesteps}: resuming would drop the samples after it; "
+               f"start a new run from that checkpoint instead: gaitlab train resume={checkpoint_path(run, timesteps)}"
+               if timesteps else "it keeps no readable checkpoint to continue from (its policy is in best/)")
+        raise RunFolderError(f"{run.root} is complete at {ended} samples and {how}")
+    rule, asked = before.train.stop_after_in_style, cfg.train.stop_after_in_style
+    if complete and status.get("stopped") and not (asked is None or (rule is not None and asked > rule)):
         raise RunFolderError(f"{run.root} is complete: {status['stopped']}, at {ended} samples; to train it on, "
-                             "add train.stop_after_in_style=null (or a larger K)")
+                             f"add train.stop_after_in_style=null (or a K above {rule})")
 
 
 def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:

@@ -319,7 +319,8 @@ def test_render_switches_add_up_and_are_checked_before_rendering(tmp_path):
     cfg = load(path)
     schedule = [(9.0, ["command.vx=0.3"]), (3.0, ["style.clearance=0.2", "style.period=0.72"]),
                 (6.0, ["style.clearance=0.1"])]
-    switches = render._switches(path, cfg, [], schedule)
+    switches, warnings = render._switches(path, cfg, [], schedule)
+    assert len(warnings) == 1 and "drawn per episode from the trained ranges" in warnings[0]  # as eval says
     assert [time for time, _ in switches] == [3.0, 6.0, 9.0]
     assert switches[1][1] == {"style.clearance": 0.1}
     assert switches[2][1] == {"command.vx": 0.3}
@@ -332,6 +333,13 @@ def test_render_switches_add_up_and_are_checked_before_rendering(tmp_path):
             render._switches(path, cfg, [], [bad])
     with pytest.raises(GaitlabError, match="task.resample_every"):
         render._switches(path, load(path, ["task.resample_every=100"]), [], schedule)
+    fixed = tmp_path / "fixed.yaml"  # a fixed-style policy: each value it never trained at is said once
+    save(compose([]), fixed)
+    _, warnings = render._switches(fixed, load(fixed, ["command.vx=0.3"], allow_groups=True), ["command.vx=0.3"],
+                                   [(3.0, ["style.clearance=0.2"]), (6.0, ["style.period=0.72"])])
+    assert warnings == ["command.vx=0.3: the policy trained at 0.6 only",
+                        "--at 3:style.clearance=0.2: style.clearance=0.2: the policy trained at 0.12 only",
+                        "--at 6:style.period=0.72: style.period=0.72: the policy trained at 0.84 only"]
 
 
 def test_conditioned_training_eval_at_a_point_grid_style_map_and_comparison(tmp_path, trained_run):

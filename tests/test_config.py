@@ -76,6 +76,7 @@ def test_fields_are_overridable_and_typed():
     ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
     ("train.n_envs=-2", "train.n_envs=-2"),
     ("train.seed=-1", "train.seed=-1: must be an integer in [0, 2**32 - 1]"),
+    ("train.seed=4294967296", "train.seed=4294967296: must be an integer in [0, 2**32 - 1]"),
     ("run.name=a/b", "run.name=a/b: must be a folder name inside run.root"),
     ("run.name=..", "run.name=..: must be a folder name inside run.root"),
     ("robot.mjcf=/no/such/cassie.xml", "robot.mjcf=/no/such/cassie.xml: must be an existing MJCF file"),

@@ -67,11 +67,13 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
     assert (run.eval / "task.episode_steps=3" / "metrics.json").is_file()
     for _, path in checkpoints(run):
         path.unlink()
-    # a finished run as the repository keeps it: best/ alone
-    evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"], out=run.root / "from-best")
+    # a finished run as the repository keeps it: best/ alone, evaluated beside (not over) the final policy's
+    final = (run.eval / "task.episode_steps=3" / "metrics.json").read_bytes()
+    evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=3"])
     assert "using its best/ policy" in capsys.readouterr().err
-    provenance = json.loads((run.root / "from-best" / "metrics.json").read_text())
+    provenance = json.loads((run.eval / "best" / "task.episode_steps=3" / "metrics.json").read_text())
     assert Path(provenance["model"]["path"]) == run.best / "model.zip"
+    assert (run.eval / "task.episode_steps=3" / "metrics.json").read_bytes() == final
     shutil.rmtree(run.best)
     with pytest.raises(RunFolderError, match="no model.zip, readable checkpoint or best/ policy"):
         evaluate(tiny_run, episodes=1)

@@ -96,3 +96,14 @@ def test_the_documented_options_exist():
 def test_the_top_level_help_gives_each_command_a_whole_line():
     helped = CliRunner().invoke(app, ["--help"], terminal_width=200).stdout
     assert not re.search(r"\(e\.g\.\s*$", helped, re.MULTILINE)
+
+
+def test_version_and_the_default_of_each_config_group_are_shown():
+    import gaitlab
+
+    shown = CliRunner().invoke(app, ["--version"])
+    assert shown.exit_code == 0 and shown.stdout.startswith(f"gaitlab {gaitlab.__version__}")
+    helped = CliRunner().invoke(app, ["train", "--help"], terminal_width=200).stdout
+    for group, option in {"style": "paper", "command": "forward", "ppo": "stable", "sim": "fast", "robot": "cassie",
+                          "dynamics": "nominal"}.items():
+        assert re.search(rf"^\s*{group}: .*\b{option} \(default\)", helped, re.MULTILINE), group

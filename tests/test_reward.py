@@ -16,10 +16,10 @@ NONE = AblationConfig(name="none", imitation_weight=0.5, performance_weight=0.5,
 
 
 def test_nominal_imitation_by_hand():
-    assert reward.nominal_imitation([0.1, 0.0], [0.1, 0.0]) == pytest.approx(1.0)
+    assert reward.nominal_imitation([0.1, 0.0], [0.1, 0.0], 0.05) == pytest.approx(1.0)
     # One foot 5 cm off: exp(-0.05^2 / 0.05^2) = exp(-1).
-    assert reward.nominal_imitation([0.1, 0.0], [0.05, 0.0]) == pytest.approx(math.exp(-1))
-    assert reward.nominal_imitation([0.05, 0.05], [0.0, 0.0]) == pytest.approx(math.exp(-2))
+    assert reward.nominal_imitation([0.1, 0.0], [0.05, 0.0], 0.05) == pytest.approx(math.exp(-1))
+    assert reward.nominal_imitation([0.05, 0.05], [0.0, 0.0], 0.05) == pytest.approx(math.exp(-2))
     # a robot half Cassie's size: half the tolerance, so 2.5 cm off costs what 5 cm costs Cassie
     assert reward.imitation_tolerance(1.0) == 0.05
     assert reward.nominal_imitation([0.05, 0.0], [0.025, 0.0], reward.imitation_tolerance(0.5)) == pytest.approx(math.exp(-1))
@@ -85,8 +85,8 @@ def test_vectorised_terms_equal_scalar_loop():
     velocity, command = rng.normal(0, 0.5, (20, 3)), rng.normal(0, 0.5, (20, 2))
     quat = rng.normal(size=(20, 4))
     quat /= np.linalg.norm(quat, axis=1, keepdims=True)
-    np.testing.assert_allclose(reward.nominal_imitation(h_ref, h_foot),
-                               [reward.nominal_imitation(a, b) for a, b in zip(h_ref, h_foot)])
+    np.testing.assert_allclose(reward.nominal_imitation(h_ref, h_foot, 0.05),
+                               [reward.nominal_imitation(a, b, 0.05) for a, b in zip(h_ref, h_foot)])
     np.testing.assert_allclose(reward.velocity_penalty(velocity, command),
                                [reward.velocity_penalty(v, c) for v, c in zip(velocity, command)])
     np.testing.assert_allclose(reward.orientation_penalty(quat), [reward.orientation_penalty(q) for q in quat])

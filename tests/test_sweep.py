@@ -133,7 +133,7 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     assert all(name in text for name in RUN_NAMES)
     assert "ablation=unnormalized train.total_timesteps=4096 train.seed=1" in text
     rate = sweep.MEASURED_SAMPLES_PER_SECOND[("fast", "stable")]  # the defaults
-    assert f"cost: 16,384 samples, about {16384 / rate / 60:.0f} machine-minutes at sim=paper ppo=paper: 581" in text
+    assert "cost: 16,384 samples, under a machine-minute at sim=paper ppo=paper: 581" in text
     hours = 5_000_000 * 4 / rate / 3600  # the default train.total_timesteps, 2 variants x the study's 2 seeds
     assert f"about {hours:.1f} machine-hours" in sweep.dry_run(["ablation=normalization"])
     text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000", "seeds=1"], samples_per_second=10.0)
@@ -346,7 +346,10 @@ def test_a_finished_run_with_a_jobs_config_is_reused_instead_of_trained(tmp_path
     policies.save_policy(policy, kept / "best" / "model.zip", origin.timesteps)
     assert sweep.plan([*study, f"reuse={kept}"], LOCAL).reused == {"none-seed0": kept}
     shutil.rmtree(kept / "best")
-    with pytest.raises(RunFolderError, match="not a finished run"):
+    with pytest.raises(RunFolderError, match="a finished run that keeps no policy to import"):
+        sweep.plan([*study, f"reuse={kept}"], LOCAL)
+    runs.write_status(runs.RunPaths(kept), runs.INTERRUPTED)
+    with pytest.raises(RunFolderError, match=r"not a finished run \(its status.json says interrupted\); finish it"):
         sweep.plan([*study, f"reuse={kept}"], LOCAL)
 
 

@@ -75,12 +75,17 @@ def test_resume_of_a_finished_run_says_how_to_extend_it(tiny_overrides):
 def test_a_finished_run_without_its_end_or_stopped_by_its_rule_is_not_resumed(tiny_overrides):
     run = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.checkpoint_every=256", "run.name=kept"]))
     before = {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()}
-    checkpoints(run)[-1][1].unlink()  # the repository keeps a finished run's policy, not its final checkpoint
-    with pytest.raises(RunFolderError, match=r"is complete at 512 samples and its newest checkpoint is at 256"):
+    final = checkpoints(run)[-1][1]
+    final.write_bytes(b"torn")  # a torn final checkpoint: resuming from the one before would drop the end
+    with pytest.raises(RunFolderError, match=r"is complete at 512 samples and its newest readable checkpoint is "
+                                             r"at 256: .*gaitlab train resume=.*step_000000000256.zip$"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    final.unlink()  # the repository keeps a finished run's policy, not its final checkpoint
+    with pytest.raises(RunFolderError, match=r"is complete at 512 samples and its newest readable checkpoint is at 256"):
         resume(run.root, ["train.total_timesteps=1024"])
     for _, path in checkpoints(run):
         path.unlink()
-    with pytest.raises(RunFolderError, match="is complete at 512 samples and it keeps no checkpoint"):
+    with pytest.raises(RunFolderError, match="is complete at 512 samples and it keeps no readable checkpoint"):
         resume(run.root, ["train.total_timesteps=1024"])
     assert {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()} == before
 
@@ -88,9 +93,10 @@ def test_a_finished_run_without_its_end_or_stopped_by_its_rule_is_not_resumed(ti
     status = runs.read_status(stopped)
     runs.write_status(stopped, runs.COMPLETED, timesteps=status["timesteps"],
                       stopped="walked in style in 4 evaluations in a row")
-    with pytest.raises(RunFolderError, match="is complete: walked in style in 4 evaluations in a row, .*"
-                                             "train.stop_after_in_style=null"):
-        resume(stopped.root, ["train.total_timesteps=1024"])
+    for kept in ([], ["train.stop_after_in_style=3"], ["train.stop_after_in_style=4"]):  # the rule would stop it again
+        with pytest.raises(RunFolderError, match="is complete: walked in style in 4 evaluations in a row, .*"
+                                                 r"train.stop_after_in_style=null \(or a K above 4\)"):
+            resume(stopped.root, ["train.total_timesteps=1024", *kept])
     resume(stopped.root, ["train.total_timesteps=1024", "train.stop_after_in_style=null"])
     assert runs.read_status(stopped)["timesteps"] >= 1024
 
@@ -345,3 +351,15 @@ def test_cli_train_ends_with_the_final_evaluations_metrics(tmp_path):
     assert result.exit_code == 0, result.output
     assert result.stdout.strip().splitlines()[-1] == str(tmp_path / "r")
     assert "final policy, 1 deterministic episodes" in result.stderr and "(target 0.12)" in result.stderr
+
+
+def test_training_on_cuda_without_a_cuda_device_is_refused_in_one_line(monkeypatch):
+    import torch
+
+    from gaitlab.errors import ConfigError
+    from gaitlab.train import check_can_train
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    with pytest.raises(ConfigError, match=r"^train.device=cuda: this torch \(.*\) sees no CUDA device; use train.device=cpu"):
+        check_can_train(compose(["train.device=cuda"]))
+    check_can_train(compose([]))

@@ -36,7 +36,8 @@ def test_a_run_whose_checkpoints_are_all_torn_is_refused_and_left_byte_identical
 def test_a_torn_newest_checkpoint_falls_back_to_the_one_before_and_pruning_keeps_the_new_ones(checkpointed):
     found = runs.checkpoints(checkpointed)
     (fallback, _), (_, newest_path) = found[-2], found[-1]
-    newest_path.write_bytes(b"torn")
+    newest_path.write_bytes(b"torn")  # killed while writing it, before the run was marked completed
+    runs.write_status(checkpointed, runs.INTERRUPTED, timesteps=runs.read_status(checkpointed)["timesteps"])
     resume(checkpointed.root, ["train.total_timesteps=2048"])
     episodes = runs.read_csv(checkpointed.episodes)
     kept = [timesteps for timesteps, _ in runs.checkpoints(checkpointed)]

@@ -8,7 +8,7 @@ com_offset: 0.01            # m per axis, roadrunner dynamics_randomization.json
 damping_scale: [0.5, 2.0]   # apex x0.3-5.0, roadrunner x0.5-3.5; T1's ankles x0.5-2.0
 gain_scale: [0.9, 1.1]      # Playground t1/randomize.py l. 70-76
 encoder_offset: 0.01        # rad, apex cassie.py l. 652-654 (roadrunner 0.05)
-latency: [0, 15]            # physics substeps: up to one control step (30 ms at sim=fast), the report's test; roadrunner 4-7 cycles at 2 kHz
+latency: [0, 15]            # physics substeps: up to one control step (30 ms at sim=fast), the report's 1-step test; roadrunner 4-7 cycles at 2 kHz
 observation_noise: 1.0      # legged_gym's level 1 (legged_robot_config.py l. 166-175)
 push_interval: [5.0, 10.0]  # s, Playground joystick.py l. 88-92
 push_velocity: [0.1, 2.0]   # m/s added to the pelvis, Playground joystick.py l. 88-92 (up to 2.0); legged_gym 1.0
