@@ -24,7 +24,7 @@ app = typer.Typer(
 
 def _print_version(asked: bool) -> None:
     if asked:
-        from gaitlab.evaluate import code_version
+        from gaitlab.runs import code_version  # light: no torch or MuJoCo to print a version
 
         print(f"gaitlab {code_version()}")
         raise typer.Exit()

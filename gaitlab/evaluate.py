@@ -23,7 +23,7 @@ from gaitlab import conditioning, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
-from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, open_run, write_atomic
+from gaitlab.runs import EVAL_CONFIG, EVAL_METRICS, EVAL_STEPS, RunPaths, code_version, open_run, write_atomic
 from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 
 # Per control step, after the step: times in s, heights in m, velocities in m/s, phase in rad.
@@ -100,13 +100,15 @@ def overrides_folder(overrides: Sequence[str]) -> str:
     return "_".join(override.replace("/", "_") for override in overrides)
 
 
-def untrained_values(trained: Config, evaluated: Config) -> list[str]:
+def untrained_values(trained: Config, evaluated: Config, only: Sequence[str] | None = None) -> list[str]:
     """What an evaluation asks of a policy beyond its training, one phrase each: a fixed style or
     command value other than the one it trained at, and the keys that still hold ranges (drawn per
-    episode)."""
+    episode); of the keys `only` (e.g. ``["style.period"]``) where given."""
     lines, drawn = [], []
     for section, keys in (("style", STYLE_KEYS), ("command", COMMAND_KEYS)):
         for key in keys:
+            if only is not None and f"{section}.{key}" not in only:
+                continue
             before, after = getattr(getattr(trained, section), key), getattr(getattr(evaluated, section), key)
             if is_range(after):
                 drawn.append(f"{section}.{key}")
@@ -127,22 +129,6 @@ def check_episodes(episodes: int) -> None:
 def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
     """What an evaluation evaluated: the model file, its samples and sha256, the overrides, the code."""
     return {"model": source.as_dict(), "overrides": list(overrides), "gaitlab": code_version()}
-
-
-def code_version() -> str:
-    """gaitlab's version, and the git commit of its source when it runs from a checkout (an editable
-    install), not when it is installed into site-packages."""
-    import subprocess
-
-    checkout = Path(__file__).resolve().parents[1]
-    commit = ""
-    if (checkout / ".git").exists():
-        try:
-            commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout, capture_output=True,
-                                    text=True, timeout=5).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            commit = ""
-    return f"{gaitlab.__version__}+{commit}" if commit else gaitlab.__version__
 
 
 def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: SineGaitEnv | None = None,

@@ -198,8 +198,8 @@ def _switches(config_path: Path, cfg: Config, overrides: list[str],
                   for key in dict.fromkeys(override_key(o) for o in keys)}
         if any(is_range(value) for value in values.values()):
             raise GaitlabError(f"{where}: a switch sets numbers, not ranges")
-        for line in untrained_values(trained, at):  # of this switch's own values
-            if line.startswith(tuple(f"{key}=" for key in values)) and line not in said:
+        for line in untrained_values(trained, at, only=list(values)):
+            if line not in said:
                 said.append(line)
                 warnings.append(f"{where}: {line}")
         switches.append((time, values))

@@ -361,3 +361,21 @@ def truncate_csv(path: Path, column: str, limit: float) -> None:
 def command_line() -> str:
     """How this process was started, for the run folder."""
     return " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
+
+
+def code_version() -> str:
+    """gaitlab's version, and the git commit of its source when it runs from a checkout (an editable
+    install), not when it is installed into site-packages."""
+    import subprocess
+
+    from gaitlab import __version__
+
+    checkout = Path(__file__).resolve().parents[1]
+    commit = ""
+    if (checkout / ".git").exists():
+        try:
+            commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout, capture_output=True,
+                                    text=True, timeout=5).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            commit = ""
+    return f"{__version__}+{commit}" if commit else __version__
