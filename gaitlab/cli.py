@@ -65,6 +65,9 @@ def _reported_errors() -> Iterator[None]:
     except Interrupted as error:
         print(f"gaitlab: {error}", file=sys.stderr)
         raise typer.Exit(130) from None
+    except KeyboardInterrupt:  # a command without an interruption of its own (training and studies have one)
+        print("gaitlab: interrupted", file=sys.stderr)
+        raise typer.Exit(130) from None
     except RunFailed as error:
         print(f"gaitlab: {error}", file=sys.stderr)
         raise typer.Exit(1) from None
@@ -112,7 +115,7 @@ def _print_final_evaluation(run) -> None:
     path = run.eval / "metrics.json"
     metrics = json.loads(path.read_text()) if path.is_file() else {}
     if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
-        print(f"final policy, {len(metrics['episodes'])} deterministic episodes ({path}):\n"
+        print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')} ({path}):\n"
               f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
 
 
@@ -190,10 +193,14 @@ def evaluate_run(
         result = evaluate(run, episodes, overrides or [], out, checkpoint)
     model = result["model"]
     print(f"evaluated {model['path']} ({model['timesteps']} samples, sha256 {model['sha256'][:12]}…) in "
-          f"{episodes} episodes{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
+          f"{_count(episodes, 'episode')}{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
           f"by gaitlab {result['gaitlab']}", file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
     print(out if out is not None else results_folder(RunPaths(run), result["overrides"], checkpoint, Path(model["path"])))
+
+
+def _count(number: int, noun: str) -> str:
+    return f"{number} {noun}{'' if number == 1 else 's'}"
 
 
 def _metrics_table(mean: dict) -> str:
@@ -201,11 +208,12 @@ def _metrics_table(mean: dict) -> str:
     def number(value) -> float:  # metrics.json holds a NaN as null
         return float("nan") if value is None else value
 
+    width = max(len(key) for key in mean) if mean else 0
     lines = []
     for key, value in mean.items():
         if not key.endswith("_target"):
             target = f"  (target {number(mean[key + '_target']):.4g})" if key + "_target" in mean else ""
-            lines.append(f"{key:<24} {number(value):.4g}{target}")
+            lines.append(f"{key:<{width}} {number(value):.4g}{target}")
     return "\n".join(lines)
 
 
@@ -341,8 +349,8 @@ def sweep(
 @app.command()
 def bench(
     overrides: Overrides = None,
-    seconds: Annotated[float, typer.Option(help="Seconds of recorded workload per stage and round.")] = 2.0,
-    rounds: Annotated[int, typer.Option(help="Interleaved rounds; each figure is the median.")] = 5,
+    seconds: Annotated[float, typer.Option(min=0.1, help="Seconds of recorded workload per stage and round.")] = 2.0,
+    rounds: Annotated[int, typer.Option(min=1, help="Interleaved rounds; each figure is the median.")] = 5,
     out: Annotated[Optional[Path], typer.Option(help="Also write the JSON line to this file.")] = None,
     physics_only: Annotated[bool, typer.Option(help="Measure only (1) the ceiling and (2) gaitlab's vec env.")] = False,
 ) -> None:

@@ -10,6 +10,7 @@ import copy
 import dataclasses
 import functools
 import os
+import re
 import typing
 from importlib import resources
 from pathlib import Path
@@ -114,7 +115,22 @@ def _composed(overrides: tuple[str, ...]) -> Config:
         raise ConfigError(first_line(error)) from None
     data = OmegaConf.to_container(raw, resolve=True)
     scale_to_robot(data, data["robot"].get("leg_scale", 1.0))
-    return from_container(data, as_given)
+    cfg = from_container(data, as_given)
+    if any(override_key(o) == "style.name" for o in overrides):
+        _check_style_name(cfg.style, cfg.robot.leg_scale)
+    return cfg
+
+
+def _check_style_name(style: StyleConfig, leg_scale: float) -> None:
+    """Refuses a style named after an option of conf/style whose values it does not have (a run, its plots
+    and studies would label it as that option)."""
+    if style.name not in group_options("style"):
+        return
+    option = style_option(style.name, leg_scale)
+    for key in STYLE_KEYS:
+        if getattr(style, key) != getattr(option, key):
+            raise ConfigError(f"style.name={style.name}: the name of the option style={style.name}, whose {key} is "
+                              f"{getattr(option, key)}, not {getattr(style, key)}; give this style a name of its own")
 
 
 # A style's clearance is a length; its period and a command's speeds go with the square root of one
@@ -150,6 +166,20 @@ def curriculum_moves_nothing(cfg: Config) -> bool:
     draws from)."""
     first = style_option(CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
     return all(is_range(getattr(cfg.style, key)) or getattr(cfg.style, key) == getattr(first, key) for key in STYLE_KEYS)
+
+
+# Sections that a trained policy's rollouts do not read (but train.device: where the policy runs).
+TRAINING_ONLY_SECTIONS = ("ppo", "train", "run")
+
+
+def check_rollout_overrides(overrides: list[str] | tuple[str, ...]) -> None:
+    """Refuses an override of an evaluation or a rendering that would change nothing in its rollouts,
+    rather than recording it as if it had."""
+    for override in overrides:
+        key = override_key(override)
+        if key.split(".")[0] in TRAINING_ONLY_SECTIONS and key != "train.device":
+            raise ConfigError(f"{override}: a training setting, which a trained policy's rollouts do not use; "
+                              "evaluate with style, command, task, sim, dynamics, ablation or robot overrides")
 
 
 def override_key(override: str) -> str:
@@ -348,10 +378,18 @@ def _check_override(override: str, allow_groups: bool = True) -> None:
         schema = typing.get_type_hints(schema)[part]  # resolves the string annotations of `from __future__`
 
 
+CONVERSIONS = {"Integer": "must be an integer", "Float": "must be a number", "Boolean": "must be true or false"}
+
+
 def _omegaconf_message(error: OmegaConfBaseException) -> str:
     key = getattr(error, "full_key", None)
     message = getattr(error, "msg", None) or first_line(error)
     message = message.splitlines()[0]
+    converted = re.fullmatch(r"Value '(.*)' of type '\w+' could not be converted to (\w+)", message)
+    if key and converted and converted[2] in CONVERSIONS:  # "train.seed=1.5: must be an integer", as RULES say it
+        value, allowed = converted[1], CONVERSIONS[converted[2]]
+        whole = re.fullmatch(r"(\d+)\.0", value) if converted[2] == "Integer" else None
+        return f"{key}={value}: {allowed}" + (f" (write {whole[1]})" if whole else "")
     return f"{key}: {message}" if key else message
 
 

@@ -69,6 +69,7 @@ def evaluate(
         ConfigError: an override that does not fit the config.
     """
     check_episodes(episodes)
+    config_module.check_rollout_overrides(overrides)
     paths = open_run(run)
     trained = config_module.load(paths.config)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
@@ -82,8 +83,10 @@ def evaluate(
         episode["asked"] = {column: float(rows[column].iloc[0]) for column in (*metrics.STYLE_COLUMNS,
                                                                                *metrics.COMMAND_COLUMNS)}
     result = {**result, **provenance(source, overrides)}
-    _write_results(Path(out) if out is not None else results_folder(paths, overrides, checkpoint, source.path),
-                   steps, result, cfg)
+    folder = Path(out) if out is not None else results_folder(paths, overrides, checkpoint, source.path)
+    if (folder / EVAL_METRICS).is_file():
+        print(f"gaitlab: replacing the evaluation in {folder}", file=sys.stderr)
+    _write_results(folder, steps, result, cfg)
     return result
 
 

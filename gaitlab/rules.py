@@ -32,6 +32,9 @@ def _a_pair(value: Any, cfg: "Config") -> bool:
 # a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
 RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config], str]"], ...] = (
     ("style.clearance", lambda value, cfg: bounds(value)[0] > 0, "must be > 0 (m)"),
+    ("style.clearance", lambda value, cfg: bounds(value)[1] < cfg.robot.nominal_base_height,
+     lambda cfg: f"must be below the robot's base height ({cfg.robot.nominal_base_height:g} m, "
+                 "robot.nominal_base_height): a foot cannot swing above the hip"),
     ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
      "must be in [0, 1): dh must stay below h"),
     ("sim.timestep", _positive, "must be > 0 (s)"),
@@ -55,6 +58,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "needs evaluations during training (train.eval_every > 0)"),
     *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
     *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
+    ("ppo.learning_rate", _positive, "must be > 0"),
     ("ppo.desired_kl", _positive_or_null, "must be > 0, or null for the paper's constant learning rate"),
     ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
     ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),

@@ -177,18 +177,19 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
     lines = [f"study {study.spec}: {study.description}",
              f"{len(jobs)} jobs ({len(study.variants)} variants x {len(jobs) // len(study.variants)} seed(s)); "
              f"{options.describe(len(jobs))}"]
-    samples, seconds = 0, 0.0
+    samples, seconds, rates = 0, 0.0, {}
     for job in jobs:
         cfg = study_plan.configs[job.name]
         left = _samples_left(folder / job.name, cfg.train.total_timesteps) if folder else cfg.train.total_timesteps
         left = 0 if job.name in study_plan.reused else left
         samples += left
+        rates[f"sim={cfg.sim.name} ppo={cfg.ppo.name}"] = _measured_rate(cfg)
         seconds += left / (samples_per_second or _measured_rate(cfg))
         where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
         lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
     cost = (f"about {seconds / 3600:.1f} machine-hours" if seconds >= 3600 else
             f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
-    lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second)}")
+    lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}")
     return "\n".join(lines)
 
 
@@ -283,13 +284,13 @@ def _measured_rate(cfg: Config) -> float:
     return rates.get((cfg.sim.name, cfg.ppo.name), rates.get((cfg.sim.name, "paper"), rates[("paper", "paper")]))
 
 
-def _rate_text(samples_per_second: Optional[float]) -> str:
-    """Where the estimate's rate comes from."""
+def _rate_text(samples_per_second: Optional[float], rates: dict[str, float]) -> str:
+    """Where the estimate's rate comes from: the option, or the measured `rates` that the jobs use."""
     if samples_per_second:
         return f"{samples_per_second:g} samples/s (--samples-per-second)"
-    measured = ", ".join(f"sim={sim} ppo={ppo}: {rate:g}" for (sim, ppo), rate in MEASURED_SAMPLES_PER_SECOND.items())
-    return (f"{measured} samples/s, {MEASURED_WHERE}; other options count at their sim's ppo=paper rate; "
-            "--samples-per-second sets your own")
+    used = ", ".join(f"{options}: {rate:g}" for options, rate in rates.items())
+    return (f"{used} samples/s, {MEASURED_WHERE}, one training at a time (jobs side by side, one core each, "
+            "get more in total); --samples-per-second sets your own")
 
 
 def _resume_command(args: list[str] | tuple[str, ...], folder: Path, options: LaunchOptions) -> str:

@@ -96,6 +96,9 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     _check_resume_changes(run, changed, overrides)
     check_can_train(cfg)
     status = read_status(run)
+    if not status and run.status.is_file():
+        raise RunFolderError(f"{run.status}: unreadable, so whether the run is complete is unknown and nothing was "
+                             "changed; if it is not complete, delete that file and resume again")
     if being_trained(run):
         raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
     venv = gaitlab.make_vec_env(cfg)
@@ -129,6 +132,10 @@ def _check_can_go_on(run: RunPaths, status: dict, timesteps: int, before: Config
     stopping rule ended, unless the rule is lifted or raised. A run stopped after its last sample,
     before it was marked completed, goes on (to be completed)."""
     complete, ended = status.get("state") == COMPLETED, int(status.get("timesteps", 0))
+    if timesteps == 0 and not complete and _finished_elsewhere(run):
+        raise RunFolderError(f"{run.root} keeps no checkpoint to continue from (a shipped policy, or a run as the "
+                             "repository keeps it), and resuming would train it from scratch over its logs; "
+                             "nothing was changed")
     if timesteps >= cfg.train.total_timesteps and (complete or "train.total_timesteps" in changed):
         done = "is complete" if complete else "has more samples than that"
         raise RunFolderError(f"{run.root} {done}, with {timesteps} of train.total_timesteps="
@@ -243,8 +250,11 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     clock = Clock(wall_offset)
     progress = Progress(cfg.train.total_timesteps, start=model.num_timesteps)
     # At once, before the first progress line (a minute later in a log file): what is being trained.
+    rollout, left = model.n_steps * model.n_envs, cfg.train.total_timesteps - model.num_timesteps
+    whole = (f" (PPO learns in rollouts of {rollout} samples: it stops at "
+             f"{model.num_timesteps + -(-left // rollout) * rollout})" if left > 0 and left % rollout else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
-          f"{cfg.train.total_timesteps} samples", file=sys.stderr, flush=True)
+          f"{cfg.train.total_timesteps} samples{whole}", file=sys.stderr, flush=True)
     callbacks = CallbackList([
         EpisodeLogger(episodes, clock, progress),
         # Before the checkpointer and the evaluation: both see the statistics of every rollout learned from.
@@ -324,6 +334,11 @@ def check_can_train(cfg: Config) -> None:
     if cfg.train.device.startswith("cuda") and not torch.cuda.is_available():
         raise ConfigError(f"train.device={cfg.train.device}: this torch ({torch.__version__}) sees no CUDA device; "
                           "use train.device=cpu (the default)")
+    try:
+        torch.empty(0, device=cfg.train.device)
+    except (RuntimeError, AssertionError) as error:  # not a device name, or one this torch cannot use
+        raise ConfigError(f"train.device={cfg.train.device}: not a device this torch can use ({first_line(error)}); "
+                          "use train.device=cpu (the default)") from None
 
 
 def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
@@ -333,6 +348,13 @@ def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
     from stable_baselines3.common.logger import TensorBoardOutputFormat
 
     return [TensorBoardOutputFormat(str(run.root / TENSORBOARD_FOLDER))]
+
+
+def _finished_elsewhere(run: RunPaths) -> bool:
+    """A folder with a model or logs but no status.json (a shipped policy, or a copied run): its training
+    is over and kept; a run stopped here before its first checkpoint has a status and starts over."""
+    logged = any(path.is_file() and len(read_csv(path)) for path in (run.episodes, run.eval_csv))
+    return not run.status.is_file() and (logged or run.model.is_file() or run.best_model.is_file())
 
 
 def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int, list[Path]]:

@@ -67,6 +67,12 @@ def test_fields_are_overridable_and_typed():
     ("style.clerance=0.1", "style.clerance=0.1: unknown key; style has: name, clearance"),
     ("style.clearance=-0.1", "style.clearance=-0.1: must be > 0"),
     ("style.double_support_ratio=1.0", "style.double_support_ratio=1.0: must be in [0, 1)"),
+    ("style.clearance=5.0", "style.clearance=5.0: must be below the robot's base height (1.03 m"),
+    ("ppo.learning_rate=0", "ppo.learning_rate=0.0: must be > 0"),
+    ("style.name=clearance_0.20", "style.name=clearance_0.20: the name of the option style=clearance_0.20, whose "
+                                  "clearance is 0.2, not 0.12; give this style a name of its own"),
+    ("train.total_timesteps=5e6", "train.total_timesteps=5000000.0: must be an integer (write 5000000)"),
+    ("train.seed=abc", "train.seed=abc: must be an integer"),
     ("style.period=0", "style.period=0.0: must be > 0"),
     ("style.period=0.05", "at least two control steps"),
     ("command.vx=nan", "command.vx=nan: must be a finite number"),

@@ -106,13 +106,17 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval / "task.episode_steps=4")
     assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
     assert f"evaluated {tiny_run / 'model.zip'} (2048 samples, sha256 " in result.stderr
-    assert "in 1 episodes, with task.episode_steps=4" in result.stderr
+    assert "in 1 episode, with task.episode_steps=4" in result.stderr and "replacing" not in result.stderr
+    again = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
+    assert f"replacing the evaluation in {RunPaths(tiny_run).eval / 'task.episode_steps=4'}" in again.stderr
 
 
 @pytest.mark.parametrize("args, message", [
     (["eval", "runs/nowhere"], "runs/nowhere: no such run folder"),
     (["eval", "{run}", "style=fancy"], "style=fancy: unknown option"),
     (["eval", "{run}", "task.nope=1"], "task.nope=1: unknown key"),
+    (["eval", "{run}", "ppo=paper"], "ppo=paper: a training setting, which a trained policy's rollouts do not use"),
+    (["eval", "{run}", "train.total_timesteps=5"], "train.total_timesteps=5: a training setting"),
 ])
 def test_cli_eval_errors_are_one_line_with_exit_code_2(tiny_run, args, message):
     result = CliRunner().invoke(app, [arg.format(run=tiny_run) for arg in args])

@@ -133,7 +133,8 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     assert all(name in text for name in RUN_NAMES)
     assert "ablation=unnormalized train.total_timesteps=4096 train.seed=1" in text
     rate = sweep.MEASURED_SAMPLES_PER_SECOND[("fast", "stable")]  # the defaults
-    assert "cost: 16,384 samples, under a machine-minute at sim=paper ppo=paper: 581" in text
+    assert (f"cost: 16,384 samples, under a machine-minute at sim=fast ppo=stable: {rate:g} samples/s, gaitlab "
+            "bench's training rate") in text and "ppo=paper" not in text  # the rate its jobs train at, alone
     hours = 5_000_000 * 4 / rate / 3600  # the default train.total_timesteps, 2 variants x the study's 2 seeds
     assert f"about {hours:.1f} machine-hours" in sweep.dry_run(["ablation=normalization"])
     text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000", "seeds=1"], samples_per_second=10.0)

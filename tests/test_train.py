@@ -88,6 +88,14 @@ def test_a_finished_run_without_its_end_or_stopped_by_its_rule_is_not_resumed(ti
     with pytest.raises(RunFolderError, match="is complete at 512 samples and it keeps no readable checkpoint"):
         resume(run.root, ["train.total_timesteps=1024"])
     assert {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()} == before
+    run.status.write_text('{"state": "compl')  # a corrupt status: complete or not is unknown
+    with pytest.raises(RunFolderError, match=r"status.json: unreadable, so whether the run is complete is unknown"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    run.status.unlink()  # as a shipped policy: a model and logs, no status and no checkpoint
+    with pytest.raises(RunFolderError, match="keeps no checkpoint to continue from .* nothing was changed"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    del before["status.json"]
+    assert {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()} == before
 
     stopped = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.eval_every=100000", "train.stop_after_in_style=4", "run.name=stopped"]))
     status = runs.read_status(stopped)
@@ -340,17 +348,19 @@ def test_tensorboard_without_its_package_is_refused_before_a_run_folder_is_made(
     assert not (Path(tiny_overrides[-1].split("=", 1)[1]) / "tb").exists()
 
 
-def test_cli_train_ends_with_the_final_evaluations_metrics(tmp_path):
+def test_cli_train_says_where_whole_rollouts_stop_and_ends_with_the_final_evaluations_metrics(tmp_path):
     from typer.testing import CliRunner
 
     from gaitlab.cli import app
     from tests.helpers import TINY
 
     result = CliRunner().invoke(app, ["train", *TINY, "train.eval_episodes=1", "task.episode_steps=20",
-                                      "train.total_timesteps=512", f"run.root={tmp_path}", "run.name=r"])
+                                      "train.total_timesteps=600", f"run.root={tmp_path}", "run.name=r"])
     assert result.exit_code == 0, result.output
     assert result.stdout.strip().splitlines()[-1] == str(tmp_path / "r")
-    assert "final policy, 1 deterministic episodes" in result.stderr and "(target 0.12)" in result.stderr
+    assert "at 0 of 600 samples (PPO learns in rollouts of 256 samples: it stops at 768)" in result.stderr
+    assert runs.read_status(runs.RunPaths(tmp_path / "r"))["timesteps"] == 768
+    assert "final policy, 1 deterministic episode (" in result.stderr and "(target 0.12)" in result.stderr
 
 
 def test_training_on_cuda_without_a_cuda_device_is_refused_in_one_line(monkeypatch):
@@ -362,4 +372,6 @@ def test_training_on_cuda_without_a_cuda_device_is_refused_in_one_line(monkeypat
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     with pytest.raises(ConfigError, match=r"^train.device=cuda: this torch \(.*\) sees no CUDA device; use train.device=cpu"):
         check_can_train(compose(["train.device=cuda"]))
+    with pytest.raises(ConfigError, match=r"^train.device=tpu: not a device this torch can use \(.*tpu"):
+        check_can_train(compose(["train.device=tpu"]))
     check_can_train(compose([]))
