@@ -208,7 +208,7 @@ def _metrics_table(mean: dict) -> str:
     def number(value) -> float:  # metrics.json holds a NaN as null
         return float("nan") if value is None else value
 
-    width = max(len(key) for key in mean) if mean else 0
+    width = max((len(key) for key in mean if not key.endswith("_target")), default=0)
     lines = []
     for key, value in mean.items():
         if not key.endswith("_target"):

@@ -115,10 +115,7 @@ def _composed(overrides: tuple[str, ...]) -> Config:
         raise ConfigError(first_line(error)) from None
     data = OmegaConf.to_container(raw, resolve=True)
     scale_to_robot(data, data["robot"].get("leg_scale", 1.0))
-    cfg = from_container(data, as_given)
-    if any(override_key(o) == "style.name" for o in overrides):
-        _check_style_name(cfg.style, cfg.robot.leg_scale)
-    return cfg
+    return from_container(data, as_given)
 
 
 def _check_style_name(style: StyleConfig, leg_scale: float) -> None:
@@ -127,7 +124,7 @@ def _check_style_name(style: StyleConfig, leg_scale: float) -> None:
     if style.name not in group_options("style"):
         return
     option = style_option(style.name, leg_scale)
-    for key in STYLE_KEYS:
+    for key in (*STYLE_KEYS, "observed"):
         if getattr(style, key) != getattr(option, key):
             raise ConfigError(f"style.name={style.name}: the name of the option style={style.name}, whose {key} is "
                               f"{getattr(option, key)}, not {getattr(style, key)}; give this style a name of its own")
@@ -178,8 +175,9 @@ def check_rollout_overrides(overrides: list[str] | tuple[str, ...]) -> None:
     for override in overrides:
         key = override_key(override)
         if key.split(".")[0] in TRAINING_ONLY_SECTIONS and key != "train.device":
+            used = ", ".join(f.name for f in dataclasses.fields(Config) if f.name not in TRAINING_ONLY_SECTIONS)
             raise ConfigError(f"{override}: a training setting, which a trained policy's rollouts do not use; "
-                              "evaluate with style, command, task, sim, dynamics, ablation or robot overrides")
+                              f"evaluate with overrides of {used} (or train.device)")
 
 
 def override_key(override: str) -> str:
@@ -218,6 +216,8 @@ def from_container(
         raise ConfigError(_omegaconf_message(error)) from None
     _as_floats(cfg)
     validate(cfg)
+    if any(override_key(o) == "style.name" for o in values):
+        _check_style_name(cfg.style, cfg.robot.leg_scale)
     if within_ranges:
         _check_within_ranges(data, cfg)
     return cfg
@@ -378,17 +378,18 @@ def _check_override(override: str, allow_groups: bool = True) -> None:
         schema = typing.get_type_hints(schema)[part]  # resolves the string annotations of `from __future__`
 
 
-CONVERSIONS = {"Integer": "must be an integer", "Float": "must be a number", "Boolean": "must be true or false"}
+CONVERSIONS = {"Integer": "must be an integer", "Float": "must be a number", "bool": "must be true or false"}
 
 
 def _omegaconf_message(error: OmegaConfBaseException) -> str:
     key = getattr(error, "full_key", None)
     message = getattr(error, "msg", None) or first_line(error)
     message = message.splitlines()[0]
-    converted = re.fullmatch(r"Value '(.*)' of type '\w+' could not be converted to (\w+)", message)
+    converted = (re.fullmatch(r"Value '(.*)' of type '\w+' could not be converted to (\w+)", message)
+                 or re.fullmatch(r"Value '(.*)' is not a valid (bool) \(type \w+\)", message))
     if key and converted and converted[2] in CONVERSIONS:  # "train.seed=1.5: must be an integer", as RULES say it
         value, allowed = converted[1], CONVERSIONS[converted[2]]
-        whole = re.fullmatch(r"(\d+)\.0", value) if converted[2] == "Integer" else None
+        whole = re.fullmatch(r"(-?\d+)\.0", value) if converted[2] == "Integer" else None
         return f"{key}={value}: {allowed}" + (f" (write {whole[1]})" if whole else "")
     return f"{key}: {message}" if key else message
 

@@ -24,6 +24,7 @@ class Progress:
         self._survival: collections.deque[int] = collections.deque(maxlen=RECENT_EPISODES)
         self._evaluation = ""
         self._t0 = self._last_shown = time.monotonic()
+        self._shown_done: int | None = None
 
     def episode(self, survival_steps: int) -> None:
         self._survival.append(survival_steps)
@@ -58,14 +59,16 @@ class Progress:
         return text
 
     def close(self) -> None:
-        """Shows the final state; on a terminal, ends the redrawn line."""
-        if self._terminal:
+        """Shows the final state (in a log file, unless its last line showed it); on a terminal, ends the
+        redrawn line."""
+        if self._terminal or self.done != self._shown_done:
             self._show()
+        if self._terminal:
             self.stream.write("\n")
             self.stream.flush()
 
     def _show(self) -> None:
-        self._last_shown = time.monotonic()
+        self._last_shown, self._shown_done = time.monotonic(), self.done
         if self._terminal:
             width = shutil.get_terminal_size(fallback=(100, 24)).columns or 100
             self.stream.write("\r" + self.line()[: width - 1].ljust(width - 1))

@@ -71,7 +71,7 @@ def render(
         GaitlabError: MuJoCo found no OpenGL context, or the child process failed.
     """
     open_run(run)  # a missing run and an override that changes nothing are reported here, before any child process starts
-    config_module.check_rollout_overrides([*overrides, *(key for _, keys in schedule for key in keys)])
+    config_module.check_rollout_overrides(list(overrides))  # --at's own keys: _switches
     schedule = [(float(time), list(keys)) for time, keys in schedule]
     if "mujoco" in sys.modules:
         return _render_in_child(run, seed, overrides, out, schedule)

@@ -34,7 +34,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("style.clearance", lambda value, cfg: bounds(value)[0] > 0, "must be > 0 (m)"),
     ("style.clearance", lambda value, cfg: bounds(value)[1] < cfg.robot.nominal_base_height,
      lambda cfg: f"must be below the robot's base height ({cfg.robot.nominal_base_height:g} m, "
-                 "robot.nominal_base_height): a foot cannot swing above the hip"),
+                 "robot.nominal_base_height): a foot cannot swing above the pelvis"),
     ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
      "must be in [0, 1): dh must stay below h"),
     ("sim.timestep", _positive, "must be > 0 (s)"),

@@ -183,13 +183,16 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
         left = _samples_left(folder / job.name, cfg.train.total_timesteps) if folder else cfg.train.total_timesteps
         left = 0 if job.name in study_plan.reused else left
         samples += left
-        rates[f"sim={cfg.sim.name} ppo={cfg.ppo.name}"] = _measured_rate(cfg)
-        seconds += left / (samples_per_second or _measured_rate(cfg))
+        if left:
+            measured, rate = _measured_rate(cfg)
+            rates[measured] = rate
+            seconds += left / (samples_per_second or rate)
         where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
         lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
     cost = (f"about {seconds / 3600:.1f} machine-hours" if seconds >= 3600 else
             f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
-    lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}")
+    lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}" if samples else
+                 "cost: nothing to train (every job is reused or already trained)")
     return "\n".join(lines)
 
 
@@ -279,9 +282,14 @@ def _samples_left(run: Path, total: int) -> int:
     return 0 if status.get("state") == COMPLETED else max(0, total - int(status.get("timesteps", 0)))
 
 
-def _measured_rate(cfg: Config) -> float:
+def _measured_rate(cfg: Config) -> tuple[str, float]:
+    """The measured training rate that counts for `cfg`, and what it was measured at: its sim and ppo, else
+    its sim's ppo=paper rate, else sim=paper's."""
     rates = MEASURED_SAMPLES_PER_SECOND
-    return rates.get((cfg.sim.name, cfg.ppo.name), rates.get((cfg.sim.name, "paper"), rates[("paper", "paper")]))
+    key = next(key for key in ((cfg.sim.name, cfg.ppo.name), (cfg.sim.name, "paper"), ("paper", "paper")) if key in rates)
+    counted = f"sim={key[0]} ppo={key[1]}"
+    asked = f"sim={cfg.sim.name} ppo={cfg.ppo.name}"
+    return (counted if counted == asked else f"{asked} (no measurement; counted as {counted})"), rates[key]
 
 
 def _rate_text(samples_per_second: Optional[float], rates: dict[str, float]) -> str:

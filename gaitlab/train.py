@@ -132,7 +132,7 @@ def _check_can_go_on(run: RunPaths, status: dict, timesteps: int, before: Config
     stopping rule ended, unless the rule is lifted or raised. A run stopped after its last sample,
     before it was marked completed, goes on (to be completed)."""
     complete, ended = status.get("state") == COMPLETED, int(status.get("timesteps", 0))
-    if timesteps == 0 and not complete and _finished_elsewhere(run):
+    if timesteps == 0 and not complete and _training_to_lose(run, status):
         raise RunFolderError(f"{run.root} keeps no checkpoint to continue from (a shipped policy, or a run as the "
                              "repository keeps it), and resuming would train it from scratch over its logs; "
                              "nothing was changed")
@@ -251,7 +251,7 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     progress = Progress(cfg.train.total_timesteps, start=model.num_timesteps)
     # At once, before the first progress line (a minute later in a log file): what is being trained.
     rollout, left = model.n_steps * model.n_envs, cfg.train.total_timesteps - model.num_timesteps
-    whole = (f" (PPO learns in rollouts of {rollout} samples: it stops at "
+    whole = (f" (PPO learns in rollouts of {rollout} samples: it stops at most at "
              f"{model.num_timesteps + -(-left // rollout) * rollout})" if left > 0 and left % rollout else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
           f"{cfg.train.total_timesteps} samples{whole}", file=sys.stderr, flush=True)
@@ -350,11 +350,16 @@ def _tensorboard_writer(cfg: Config, run: RunPaths) -> list:
     return [TensorBoardOutputFormat(str(run.root / TENSORBOARD_FOLDER))]
 
 
-def _finished_elsewhere(run: RunPaths) -> bool:
-    """A folder with a model or logs but no status.json (a shipped policy, or a copied run): its training
-    is over and kept; a run stopped here before its first checkpoint has a status and starts over."""
+def _training_to_lose(run: RunPaths, status: dict) -> bool:
+    """Whether a run without a checkpoint holds training that starting over would replace: one that had
+    checkpoints (its status names one; the repository keeps none), or a model or logs and no status (a
+    shipped policy, a copied run). A run stopped before its first checkpoint has neither and starts over."""
+    if status.get("checkpoint_timesteps"):
+        return True
+    if run.status.is_file():
+        return False
     logged = any(path.is_file() and len(read_csv(path)) for path in (run.episodes, run.eval_csv))
-    return not run.status.is_file() and (logged or run.model.is_file() or run.best_model.is_file())
+    return logged or run.model.is_file() or run.best_model.is_file()
 
 
 def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int, list[Path]]:

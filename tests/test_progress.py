@@ -28,7 +28,7 @@ def test_terminal_gets_a_redrawn_bar_with_rate_and_eta(monkeypatch):
     assert stream.getvalue().endswith("\n") and "ETA 0m00s" in stream.getvalue()
 
 
-def test_log_file_gets_whole_lines_at_most_once_a_minute(monkeypatch):
+def test_log_file_gets_whole_lines_at_most_once_a_minute_and_the_final_state(monkeypatch):
     now = [0.0]
     monkeypatch.setattr(progress.time, "monotonic", lambda: now[0])
     stream = io.StringIO()
@@ -36,7 +36,11 @@ def test_log_file_gets_whole_lines_at_most_once_a_minute(monkeypatch):
     for t, done in ((30, 10), (61, 20), (90, 30), (122, 40)):
         now[0] = t
         bar.update(done)
-    bar.close()
+    bar.close()  # its last line showed the final state
     lines = stream.getvalue().splitlines()
     assert [line.split()[0] for line in lines] == ["20/100", "40/100"]
+    now[0] = 130
+    bar.update(50)
+    bar.close()  # a final state that no line showed yet
+    assert [line.split()[0] for line in stream.getvalue().splitlines()] == ["20/100", "40/100", "50/100"]
     assert "\r" not in stream.getvalue()

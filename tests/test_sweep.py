@@ -139,6 +139,8 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     assert f"about {hours:.1f} machine-hours" in sweep.dry_run(["ablation=normalization"])
     text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=36000", "seeds=1"], samples_per_second=10.0)
     assert "72,000 samples, about 2.0 machine-hours at 10 samples/s (--samples-per-second)" in text
+    text = sweep.dry_run(["ablation=normalization", "sim=paper", "train.total_timesteps=4096"])
+    assert "at sim=paper ppo=stable (no measurement; counted as sim=paper ppo=paper): 581 samples/s" in text
     assert list(tmp_path.iterdir()) == []
 
 

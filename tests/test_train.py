@@ -96,6 +96,10 @@ def test_a_finished_run_without_its_end_or_stopped_by_its_rule_is_not_resumed(ti
         resume(run.root, ["train.total_timesteps=1024"])
     del before["status.json"]
     assert {path.name: path.read_bytes() for path in run.root.iterdir() if path.is_file()} == before
+    runs.write_status(run, runs.INTERRUPTED, timesteps=384, checkpoint_timesteps=256)  # its checkpoints not kept
+    with pytest.raises(RunFolderError, match="keeps no checkpoint to continue from .* nothing was changed"):
+        resume(run.root, ["train.total_timesteps=1024"])
+    assert before["episodes.csv"] == run.episodes.read_bytes() and before["progress.csv"] == run.progress.read_bytes()
 
     stopped = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.eval_every=100000", "train.stop_after_in_style=4", "run.name=stopped"]))
     status = runs.read_status(stopped)
@@ -358,7 +362,7 @@ def test_cli_train_says_where_whole_rollouts_stop_and_ends_with_the_final_evalua
                                       "train.total_timesteps=600", f"run.root={tmp_path}", "run.name=r"])
     assert result.exit_code == 0, result.output
     assert result.stdout.strip().splitlines()[-1] == str(tmp_path / "r")
-    assert "at 0 of 600 samples (PPO learns in rollouts of 256 samples: it stops at 768)" in result.stderr
+    assert "at 0 of 600 samples (PPO learns in rollouts of 256 samples: it stops at most at 768)" in result.stderr
     assert runs.read_status(runs.RunPaths(tmp_path / "r"))["timesteps"] == 768
     assert "final policy, 1 deterministic episode (" in result.stderr and "(target 0.12)" in result.stderr
 
