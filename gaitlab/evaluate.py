@@ -75,7 +75,7 @@ def evaluate(
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)  # before any warning: a policy that cannot run is one error
-    for line in untrained_values(trained, cfg):
+    for line in [*untrained_values(trained, cfg), *_trained_elsewhere(paths, trained, checkpoint)]:
         print(f"gaitlab: warning: {line}", file=sys.stderr)
     steps = rollouts(cfg, policy, range(episodes))
     result = metrics.summarize(steps)
@@ -101,6 +101,25 @@ def results_folder(paths: RunPaths, overrides: Sequence[str], checkpoint: Path |
 def overrides_folder(overrides: Sequence[str]) -> str:
     """The folder name under RUN/eval of an evaluation with overrides, e.g. "style.clearance=0.15"."""
     return "_".join(override.replace("/", "_") for override in overrides)
+
+
+def _trained_elsewhere(paths: RunPaths, trained: Config, checkpoint: Path | str | None) -> list[str]:
+    """A model file from another run (RUN/model.zip, RUN/best/ or RUN/checkpoints/ of it) whose config is
+    another experiment than the evaluated run's, in one phrase."""
+    if checkpoint is None:
+        return []
+    near = [Path(checkpoint).parent, Path(checkpoint).parent.parent]
+    if any(folder.resolve() == paths.root.resolve() for folder in near):
+        return []
+    owner = next((folder for folder in near if (folder / "config.yaml").is_file()), None)
+    if owner is None:
+        return []
+    ours = config_module.experiment(trained, seed=False)
+    theirs = config_module.experiment(config_module.load(owner / "config.yaml"), seed=False)
+    differ = sorted(key for key in ours.keys() | theirs.keys() if ours.get(key) != theirs.get(key))
+    shown = ", ".join(differ[:4]) + (", ..." if len(differ) > 4 else "")
+    return [f"{checkpoint} was trained by {owner}, whose config differs in {shown}; it is evaluated with "
+            f"{paths.root}'s"] if differ else []
 
 
 def untrained_values(trained: Config, evaluated: Config, only: Sequence[str] | None = None) -> list[str]:

@@ -79,12 +79,17 @@ def test_without_model_zip_the_newest_readable_checkpoint_is_used(tiny_run, caps
         evaluate(tiny_run, episodes=1)
 
 
-def test_checkpoint_evaluates_another_model_with_the_runs_config(tiny_run, tmp_path):
+def test_checkpoint_evaluates_another_model_with_the_runs_config_and_says_so(tiny_run, tmp_path, capsys):
     walker = Path(__file__).resolve().parents[1] / "assets" / "policies" / "paper-forward" / "model.zip"
-    own = evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=60"], out=tmp_path / "own")
+    own = evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=60"], out=tmp_path / "own",
+                   checkpoint=checkpoints(RunPaths(tiny_run))[-1][1])
+    assert "was trained by" not in capsys.readouterr().err
     other = evaluate(tiny_run, episodes=1, overrides=["task.episode_steps=60"], out=tmp_path / "other",
                      checkpoint=walker)
     assert own["mean"]["survival_steps"] < 60 == other["mean"]["survival_steps"]  # the tiny policy falls
+    warning = capsys.readouterr().err.splitlines()[0]
+    assert warning.startswith(f"gaitlab: warning: {walker} was trained by {walker.parent}, whose config differs in ")
+    assert "ppo.n_steps" in warning and warning.endswith(f"it is evaluated with {tiny_run}'s")
     (tmp_path / "torn.zip").write_bytes(b"torn")
     with pytest.raises(RunFolderError, match="not a readable policy"):
         evaluate(tiny_run, episodes=1, checkpoint=tmp_path / "torn.zip")
