@@ -85,7 +85,11 @@ def _split_resume(overrides: list[str]) -> tuple[Optional[str], list[str]]:
 
 
 @app.command(epilog=_groups_help())
-def train(overrides: Overrides = None) -> None:
+def train(
+    overrides: Overrides = None,
+    dry_run: Annotated[bool, typer.Option(help="Print the resolved config (as the run's config.yaml would hold "
+                                               "it) and create nothing.")] = False,
+) -> None:
     """Train one PPO policy; the run folder goes to runs/<name>/.
 
     resume=RUN continues an interrupted run from its last checkpoint (KEY=VALUE overrides such as
@@ -95,9 +99,16 @@ def train(overrides: Overrides = None) -> None:
     """
     with _reported_errors():
         from gaitlab import train as training
-        from gaitlab.config import compose
+        from gaitlab.config import compose, to_yaml
 
         resume, rest = _split_resume(overrides or [])
+        if dry_run:
+            if resume is not None:
+                raise GaitlabError("--dry-run shows a new run's config; a resumed run's is RUN/config.yaml")
+            cfg = compose(rest)
+            training.check_can_train(cfg)
+            print(to_yaml(cfg), end="")
+            return
         if resume is None:
             run = training.train(compose(rest))
         elif Path(resume).suffix == ".zip":

@@ -313,10 +313,15 @@ def _frozen(value: Any) -> Any:
     return tuple(_frozen(item) for item in value) if isinstance(value, list) else value
 
 
+def to_yaml(cfg: Config) -> str:
+    """The config as a run's config.yaml holds it."""
+    return OmegaConf.to_yaml(OmegaConf.create(to_container(cfg)))
+
+
 def save(cfg: Config, path: Path) -> None:
     from gaitlab.runs import write_atomic
 
-    write_atomic(path, OmegaConf.to_yaml(OmegaConf.create(to_container(cfg))))
+    write_atomic(path, to_yaml(cfg))
 
 
 def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: bool = False,

@@ -379,3 +379,15 @@ def test_training_on_cuda_without_a_cuda_device_is_refused_in_one_line(monkeypat
     with pytest.raises(ConfigError, match=r"^train.device=tpu: not a device this torch can use \(.*tpu"):
         check_can_train(compose(["train.device=tpu"]))
     check_can_train(compose([]))
+
+
+def test_cli_train_dry_run_prints_the_config_and_creates_nothing(tmp_path):
+    from typer.testing import CliRunner
+
+    from gaitlab.cli import app
+
+    result = CliRunner().invoke(app, ["train", "style=clearance_0.20", f"run.root={tmp_path / 'runs'}", "--dry-run"])
+    assert result.exit_code == 0, result.output
+    (tmp_path / "config.yaml").write_text(result.stdout)
+    assert load(tmp_path / "config.yaml") == compose(["style=clearance_0.20", f"run.root={tmp_path / 'runs'}"])
+    assert not (tmp_path / "runs").exists()
