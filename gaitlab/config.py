@@ -286,10 +286,15 @@ def flatten(cfg: Config) -> dict[str, Any]:
     return dict(walk(to_container(cfg), ""))
 
 
+def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
+    """The keys of two flat configs (`flatten`, `experiment`) whose values differ, sorted."""
+    return sorted(key for key in first.keys() | second.keys() if first.get(key) != second.get(key))
+
+
 def changed_keys(before: Config, after: Config) -> dict[str, tuple[Any, Any]]:
     """``{key: (before, after)}`` of the keys whose values differ."""
     old, new = flatten(before), flatten(after)
-    return {key: (old.get(key), new.get(key)) for key in sorted(old.keys() | new.keys()) if old.get(key) != new.get(key)}
+    return {key: (old.get(key), new.get(key)) for key in differing_keys(old, new)}
 
 
 def overrides_of(cfg: Config) -> dict[str, Any]:
@@ -311,6 +316,13 @@ def experiment(cfg: Config, seed: bool = True) -> dict[str, Any]:
 
 def _frozen(value: Any) -> Any:
     return tuple(_frozen(item) for item in value) if isinstance(value, list) else value
+
+
+def trained_samples(cfg: Config, start: int = 0) -> int:
+    """Where a run from `start` samples stops: train.total_timesteps, rounded up to whole rollouts
+    (ppo.n_steps x train.n_envs), as SB3 learns them."""
+    rollout, left = cfg.ppo.n_steps * cfg.train.n_envs, cfg.train.total_timesteps - start
+    return start + max(0, -(-left // rollout)) * rollout
 
 
 def to_yaml(cfg: Config) -> str:

@@ -116,7 +116,7 @@ def _trained_elsewhere(paths: RunPaths, trained: Config, checkpoint: Path | str 
         return []
     ours = config_module.experiment(trained, seed=False)
     theirs = config_module.experiment(config_module.load(owner / "config.yaml"), seed=False)
-    differ = sorted(key for key in ours.keys() | theirs.keys() if ours.get(key) != theirs.get(key))
+    differ = config_module.differing_keys(ours, theirs)
     shown = ", ".join(differ[:4]) + (", ..." if len(differ) > 4 else "")
     return [f"{checkpoint} was trained by {owner}, whose config differs in {shown}; it is evaluated with "
             f"{paths.root}'s"] if differ else []

@@ -94,8 +94,7 @@ def match_reused(paths: tuple[Path, ...], jobs: list[Job], configs: dict[str, Co
             raise RunFolderError(f"reuse={path}: a finished run that keeps no policy to import (no model.zip or "
                                  "best/model.zip)")
         theirs = config_module.experiment(config_module.load(run.config))
-        differences = {name: sorted(key for key in theirs.keys() | job.keys() if theirs.get(key) != job.get(key))
-                       for name, job in wanted.items()}
+        differences = {name: config_module.differing_keys(theirs, job) for name, job in wanted.items()}
         closest = min(differences, key=lambda name: len(differences[name]))
         if differences[closest]:
             key = differences[closest][0]
@@ -198,7 +197,8 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
 
 def write_jobs_table(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
     """jobs.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
-    rows = [_job_row(Path(folder) / job.name, job, _budget(study_plan.configs[job.name]), errors.get(job.name))
+    rows = [_job_row(Path(folder) / job.name, job, config_module.trained_samples(study_plan.configs[job.name]),
+                     errors.get(job.name))
             for job in study_plan.jobs]
     table = pd.DataFrame(rows, columns=JOB_COLUMNS)
     write_atomic(Path(folder) / JOBS_FILE, table.to_csv(index=False))
@@ -256,12 +256,6 @@ def _job_row(root: Path, job: Job, budget: int, error: Optional[str]) -> dict[st
     return {"run": job.name, "variant": job.variant, "seed": job.seed, "state": state,
             "samples": status.get("timesteps", 0), **_final_means(run, budget),
             "wall_s": round(float(status.get("wall_s", math.nan)), 1), "error": error or status.get("error", "")}
-
-
-def _budget(cfg: Config) -> int:
-    """The samples a job trains: train.total_timesteps, rounded up to whole rollouts as SB3 trains them."""
-    rollout = cfg.ppo.n_steps * cfg.train.n_envs
-    return math.ceil(cfg.train.total_timesteps / rollout) * rollout
 
 
 def _final_means(run: RunPaths, budget: int) -> dict[str, float]:

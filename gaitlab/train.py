@@ -250,9 +250,9 @@ def _learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPat
     clock = Clock(wall_offset)
     progress = Progress(cfg.train.total_timesteps, start=model.num_timesteps)
     # At once, before the first progress line (a minute later in a log file): what is being trained.
-    rollout, left = model.n_steps * model.n_envs, cfg.train.total_timesteps - model.num_timesteps
-    whole = (f" (PPO learns in rollouts of {rollout} samples: it stops at most at "
-             f"{model.num_timesteps + -(-left // rollout) * rollout})" if left > 0 and left % rollout else "")
+    end = config_module.trained_samples(cfg, model.num_timesteps)
+    whole = (f" (PPO learns in rollouts of {cfg.ppo.n_steps * cfg.train.n_envs} samples: it stops at most at "
+             f"{end})" if end > cfg.train.total_timesteps else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
           f"{cfg.train.total_timesteps} samples{whole}", file=sys.stderr, flush=True)
     callbacks = CallbackList([
