@@ -24,14 +24,16 @@ from gaitlab.schema import Config
 from gaitlab.vec_env import ThreadedVecEnv
 
 
-# Stage: (label, unit). Ratios: (2) and (3) to (1); (5) to (1) plus (4) per rollout.
+# Stage: (label, unit). Ratios: (2) and (3) to (1); (5) to (1) plus (4) per rollout; (4b) to (6).
 STAGES = {
     "ceiling": ("(1) ceiling: bare mj_step, all threads", "samples/s"),
     "vec_env": ("(2) gaitlab ThreadedVecEnv, random actions", "samples/s"),
     "dummy_vec_env": ("(3a) SB3 DummyVecEnv", "samples/s"),
     "subproc_vec_env": ("(3b) SB3 SubprocVecEnv", "samples/s"),
     "ppo_update_s": ("(4) PPO update, one full rollout", "s"),
+    "update_compute": ("(4b) the update's matmul work", "GFLOP/s"),
     "training": ("(5) PPO training end to end", "samples/s"),
+    "matmul": ("(6) torch matmul, batch x 512 @ 512 x 512", "GFLOP/s"),
 }
 
 
@@ -76,7 +78,7 @@ def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5, physics_only: 
     if not physics_only:
         stages["dummy_vec_env"] = _sb3_rate(cfg, "dummy", workload)
         stages["subproc_vec_env"] = _sb3_rate(cfg, "subproc", workload)
-        stages["ppo_update_s"], stages["training"] = _ppo_stages(cfg, model, n_envs, threads, seconds)
+        stages.update(_ppo_stages(cfg, model, n_envs, threads, seconds))
     measured: dict[str, list[float]] = {name: [] for name in stages}
     for _ in range(rounds):
         for name, measure in stages.items():
@@ -101,6 +103,7 @@ def _ratios(measured: dict[str, list[float]], rollout: int) -> dict[str, float]:
     if "training" in measured:
         limits = rollout / (rollout / ceiling + np.array(measured["ppo_update_s"]))
         ratios["training"] = statistics.median(np.divide(measured["training"], limits))
+        ratios["update_compute"] = statistics.median(np.divide(measured["update_compute"], measured["matmul"]))
     return ratios
 
 
@@ -208,8 +211,9 @@ class _EnvFactory:
 
 
 def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
-                seconds: float) -> tuple[Callable[[], float], Callable[[], float]]:
-    """(4) one PPO update on a full rollout buffer, and (5) end-to-end training samples/s."""
+                seconds: float) -> dict[str, Callable[[], float]]:
+    """(4) one PPO update on a full rollout buffer, (4b) its rate of matmul work, (5) end-to-end
+    training samples/s, and (6) torch's rate on the update's largest matmul, the update's ceiling."""
     from stable_baselines3.common.logger import Logger
 
     from gaitlab.callbacks import TorchSettings
@@ -220,12 +224,21 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
     ppo.set_logger(Logger(folder=None, output_formats=[]))
     torch_settings = TorchSettings(cfg)
     ppo.learn(cfg.ppo.n_steps * n_envs, callback=torch_settings)  # warm-up; fills the rollout buffer
+    adam_steps = []  # one entry per optimizer step: target_kl may end an update early
+    ppo.policy.optimizer.register_step_post_hook(lambda *_: adam_steps.append(1))
+    flops_per_step = cfg.ppo.batch_size * _matmul_flops_per_sample(ppo.policy, venv.observation_space.shape[0])
+    last_update = {}
 
     def update() -> float:
         torch.set_num_threads(torch_settings.update)
+        adam_steps.clear()
         start = time.perf_counter()
         ppo.train()
-        return time.perf_counter() - start
+        last_update.update(seconds=time.perf_counter() - start, steps=len(adam_steps))
+        return last_update["seconds"]
+
+    def update_compute() -> float:  # of the update just measured
+        return last_update["steps"] * flops_per_step / last_update["seconds"] / 1e9
 
     def training() -> float:
         rollout = cfg.ppo.n_steps * n_envs
@@ -234,4 +247,26 @@ def _ppo_stages(cfg: Config, model: mujoco.MjModel, n_envs: int, threads: int,
         ppo.learn(iterations * rollout, callback=torch_settings, reset_num_timesteps=False)
         return iterations * rollout / (time.perf_counter() - start)
 
-    return update, training
+    def matmul() -> float:
+        torch.set_num_threads(torch_settings.update)
+        width = max(max(layer.in_features, layer.out_features) for layer in _linear_layers(ppo.policy))
+        a, b = torch.randn(cfg.ppo.batch_size, width), torch.randn(width, width)
+        calls = max(1, round(seconds * 40))
+        start = time.perf_counter()
+        for _ in range(calls):
+            torch.mm(a, b)
+        return calls * 2 * cfg.ppo.batch_size * width * width / (time.perf_counter() - start) / 1e9
+
+    return {"ppo_update_s": update, "update_compute": update_compute, "training": training, "matmul": matmul}
+
+
+def _linear_layers(policy: torch.nn.Module) -> list[torch.nn.Linear]:
+    return [module for module in policy.modules() if isinstance(module, torch.nn.Linear)]
+
+
+def _matmul_flops_per_sample(policy: torch.nn.Module, observation_size: int) -> int:
+    """Multiply-adds x 2 of one sample's forward and backward pass through the policy's and value's
+    linear layers: the forward, the weights' gradient and, except where the input is the
+    observation, the input's gradient, each 2 x in x out."""
+    return sum((4 if layer.in_features == observation_size else 6) * layer.in_features * layer.out_features
+               for layer in _linear_layers(policy))

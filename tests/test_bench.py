@@ -5,7 +5,9 @@ import json
 import numpy as np
 from typer.testing import CliRunner
 
-from gaitlab.bench import STAGES, _Workload, run_bench
+import torch
+
+from gaitlab.bench import STAGES, _matmul_flops_per_sample, _Workload, run_bench
 from gaitlab.cli import app
 from gaitlab.config import compose
 from gaitlab.envs.robot import build_model
@@ -26,8 +28,14 @@ def test_every_stage_is_measured_with_its_ratio():
                        seconds=0.2, rounds=1)
     assert list(result.values) == list(STAGES)
     assert all(value > 0 for value in result.values.values())
-    assert set(result.ratios) == {"vec_env", "dummy_vec_env", "subproc_vec_env", "training"}
+    assert set(result.ratios) == {"vec_env", "dummy_vec_env", "subproc_vec_env", "training", "update_compute"}
     assert all(np.isfinite(ratio) and ratio > 0 for ratio in result.ratios.values())
+
+
+def test_update_work_counts_forward_and_both_gradients_but_not_the_observations():
+    net = torch.nn.Sequential(torch.nn.Linear(7, 32), torch.nn.ReLU(), torch.nn.Linear(32, 3))
+    # forward 2 x 7 x 32 and the weights' gradient 2 x 7 x 32; then forward, both gradients 3 x 2 x 32 x 3
+    assert _matmul_flops_per_sample(net, observation_size=7) == 4 * 7 * 32 + 6 * 32 * 3
 
 
 def test_cli_prints_a_table_and_a_final_json_line(tmp_path):
