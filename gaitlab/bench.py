@@ -47,7 +47,7 @@ class BenchResult:
 
     def table(self) -> str:
         m = self.machine
-        lines = [f"gaitlab bench: {m['cores']} cores, {m['n_envs']} envs, {m['threads']} physics threads, "
+        lines = [f"gaitlab bench: robot={m['robot']}, {m['cores']} cores, {m['n_envs']} envs, {m['threads']} physics threads, "
                  f"sim={m['sim']} ({m['substeps']} substeps), ppo={m['ppo']}, {m['rounds']} rounds of {m['seconds']:g} s",
                  f"{'stage':46s} {'value':>10s} {'ratio':>7s}  unit"]
         for key, value in self.values.items():
@@ -83,7 +83,7 @@ def run_bench(cfg: Config, seconds: float = 2.0, rounds: int = 5, physics_only: 
     for _ in range(rounds):
         for name, measure in stages.items():
             measured[name].append(measure())
-    machine = {"cores": default_threads(), "n_envs": n_envs, "threads": threads, "sim": cfg.sim.name,
+    machine = {"robot": cfg.robot.name, "cores": default_threads(), "n_envs": n_envs, "threads": threads, "sim": cfg.sim.name,
                "ppo": cfg.ppo.name, "substeps": cfg.sim.substeps, "rounds": rounds, "seconds": seconds,
                "control_steps": len(workload.actions), "rollout_samples": cfg.ppo.n_steps * n_envs,
                "torch_threads": cfg.train.torch_threads, "torch": torch.__version__, "mujoco": mujoco.__version__}

@@ -98,6 +98,7 @@ def train(
     ppo.desired_kl=0.01, and leaves RUN as it was.
     """
     with _reported_errors():
+        from gaitlab import resume as resuming
         from gaitlab import train as training
         from gaitlab.config import compose, to_yaml
 
@@ -112,9 +113,9 @@ def train(
         if resume is None:
             run = training.train(compose(rest))
         elif Path(resume).suffix == ".zip":
-            run = training.branch(resume, rest)
+            run = resuming.branch(resume, rest)
         else:
-            run = training.resume(resume, rest)
+            run = resuming.resume(resume, rest)
     _print_final_evaluation(run)
     print(run.root)
 
@@ -137,7 +138,8 @@ RunFolder = Annotated[Path, typer.Argument(help="A run folder (holding config.ya
 RunOverrides = Annotated[
     Optional[list[str]],
     typer.Argument(help="Changes to the run's config: KEY=VALUE or GROUP=OPTION, e.g. command=lateral "
-                        "task.episode_steps=300.", show_default=False),
+                        "task.episode_steps=300. A style or command option is at the run's robot's size "
+                        "(docs/robots.md).", show_default=False),
 ]
 
 
@@ -367,8 +369,8 @@ def bench(
 ) -> None:
     """Measure samples/s of the physics ceiling, the vec envs, the PPO update and training.
 
-    Overrides select what is measured, e.g. sim=fast train.n_envs=8 train.threads=1. Run it on an
-    idle machine: other work on the cores changes every figure.
+    Overrides select what is measured, e.g. robot=berkeley_humanoid sim=fast train.n_envs=8
+    train.threads=1. Run it on an idle machine: other work on the cores changes every figure.
     """
     with _reported_errors():
         from gaitlab.bench import run_bench

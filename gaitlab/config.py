@@ -20,7 +20,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gaitlab.errors import ConfigError, first_line
-from gaitlab.rules import is_number, validate
+from gaitlab.rules import LEG_SCALE_ALLOWED, is_number, validate
 from gaitlab.schema import COMMAND_KEYS, GROUPS, STYLE_KEYS, Config, StyleConfig, bounds, is_range
 
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,
@@ -138,6 +138,8 @@ LEG_SCALE_POWERS = {("style", "clearance"): 1.0, ("style", "period"): 0.5, ("com
 def scale_to_robot(data: dict[str, Any], leg_scale: float) -> None:
     """Scales the style and command sections that `data` holds (Cassie's, from their options) in place to
     a robot's `leg_scale`: its hip-pitch height over Cassie's. Cassie's (1.0) changes nothing."""
+    if not (is_number(leg_scale) and leg_scale > 0):  # before it scales anything, in place of a type error
+        raise ConfigError(f"robot.leg_scale={leg_scale}: {LEG_SCALE_ALLOWED}")
     if leg_scale == 1.0:
         return
     for (section, key), power in LEG_SCALE_POWERS.items():

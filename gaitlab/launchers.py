@@ -138,7 +138,8 @@ def run_job(folder: Path, job: Job, overrides: tuple[str, ...] = ()) -> Optional
     Raises:
         Interrupted: SIGINT/SIGTERM stopped training after a checkpoint.
     """
-    from gaitlab.train import resume, train  # torch and SB3: only where a job runs, not for --dry-run
+    from gaitlab.resume import resume  # torch and SB3: only where a job runs, not for --dry-run
+    from gaitlab.train import train
 
     run = Path(folder) / job.name
     action = job_action(run)

@@ -28,13 +28,36 @@ def _one_per_motor(value: Any, cfg: "Config") -> bool:
 def _a_pair(value: Any, cfg: "Config") -> bool:
     return len(value) == 2
 
+
+def hip_height(cfg: "Config") -> float:
+    """The robot's hip-pitch height (m), by the definition of `robot.leg_scale`."""
+    return cfg.robot.leg_scale * CASSIE_HIP_HEIGHT
+
+
+CASSIE_HIP_HEIGHT = 0.916  # m, Cassie's hip-pitch joints over the floor in Menagerie's standing keyframe
+LEG_SCALE_ALLOWED = "must be a number > 0 (the robot's hip-pitch height over Cassie's)"
+
 # What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
 # a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
 RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config], str]"], ...] = (
+    ("robot.leg_scale", _positive, LEG_SCALE_ALLOWED),
+    *((f"robot.{key}", _one_per_motor, lambda cfg: f"needs one number per motor ({len(cfg.robot.motors)}: robot.motors)")
+      for key in ("kp", "kd", "nominal_targets", "torque_limits")),
+    *((f"robot.{key}", lambda value, cfg: value is None or all(v >= 0 for v in value), "must be >= 0 for every motor")
+      for key in ("kp", "kd")),
+    ("robot.torque_limits", lambda value, cfg: value is None or all(v > 0 for v in value),
+     "must be > 0 for every motor (N m), or null for the motors' ctrlrange"),
+    *((f"robot.{key}", lambda value, cfg: value >= 0, "must be >= 0") for key in ("held_kp", "held_kd")),
+    ("robot.action_limit", _positive, "must be > 0 (rad: the largest PD target offset an action gives)"),
+    *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
+    ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
+    ("robot.min_base_height", lambda value, cfg: 0 <= value < cfg.robot.max_base_height, "must be >= 0 and below robot.max_base_height"),
+    ("robot.nominal_base_height", lambda value, cfg: cfg.robot.min_base_height < value < cfg.robot.max_base_height,
+     "must be between robot.min_base_height and robot.max_base_height (the commanded path's height)"),
     ("style.clearance", lambda value, cfg: bounds(value)[0] > 0, "must be > 0 (m)"),
-    ("style.clearance", lambda value, cfg: bounds(value)[1] < cfg.robot.nominal_base_height,
-     lambda cfg: f"must be below the robot's base height ({cfg.robot.nominal_base_height:g} m, "
-                 "robot.nominal_base_height): a foot cannot swing above the pelvis"),
+    ("style.clearance", lambda value, cfg: bounds(value)[1] < hip_height(cfg),
+     lambda cfg: f"must be below the robot's hip ({hip_height(cfg):.3g} m: robot.leg_scale x Cassie's "
+                 f"{CASSIE_HIP_HEIGHT} m): a swinging foot cannot rise above it"),
     ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
      "must be in [0, 1): dh must stay below h"),
     ("sim.timestep", _positive, "must be > 0 (s)"),
@@ -67,12 +90,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout"),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
-    *((f"robot.{key}", _one_per_motor, lambda cfg: f"needs one number per motor ({len(cfg.robot.motors)}: robot.motors)")
-      for key in ("kp", "kd", "nominal_targets", "torque_limits")),
-    *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
-    ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
-    ("robot.min_base_height", lambda value, cfg: 0 <= value < cfg.robot.max_base_height, "must be >= 0 and below robot.max_base_height"),
-    ("robot.leg_scale", _positive, "must be > 0"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),
        "must be [low, high] with 0 <= low <= high, or null for the nominal value")
       for key in ("friction", "damping_scale", "latency", "push_interval", "push_velocity", "push_force")),

@@ -176,6 +176,11 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
     lines = [f"study {study.spec}: {study.description}",
              f"{len(jobs)} jobs ({len(study.variants)} variants x {len(jobs) // len(study.variants)} seed(s)); "
              f"{options.describe(len(jobs))}"]
+    robot = study_plan.configs[jobs[0].name].robot
+    if robot.leg_scale != 1.0:
+        lines.insert(1, f"robot={robot.name}: the style and command options are at its size (robot.leg_scale="
+                        f"{robot.leg_scale:g}: lengths x{robot.leg_scale:g}, periods and speeds "
+                        f"x{robot.leg_scale ** 0.5:.3g}); each job's values are at the end of its line")
     samples, seconds, rates = 0, 0.0, {}
     for job in jobs:
         cfg = study_plan.configs[job.name]
@@ -187,12 +192,21 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
             rates[measured] = rate
             seconds += left / (samples_per_second or rate)
         where = f"reused from {study_plan.reused[job.name]}" if job.name in study_plan.reused else f"{left:,} samples to train"
-        lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]")
+        lines.append(f"  {job.name:28s} {' '.join(job.overrides)}  [{where}]{_at_robot_size(cfg)}")
     cost = (f"about {seconds / 3600:.1f} machine-hours" if seconds >= 3600 else
             f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
     lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}" if samples else
                  "cost: nothing to train (every job is reused or already trained)")
     return "\n".join(lines)
+
+
+def _at_robot_size(cfg) -> str:
+    """A job's style and command as it will train them, where a robot's size has scaled the options."""
+    if cfg.robot.leg_scale == 1.0:
+        return ""
+    style, command = cfg.style, cfg.command
+    return (f"  (clearance {style.clearance} m, dh/h {style.double_support_ratio}, T {style.period} s, "
+            f"command ({command.vx}, {command.vy}) m/s)")
 
 
 def write_jobs_table(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:

@@ -48,3 +48,4 @@ def test_cli_prints_a_table_and_a_final_json_line(tmp_path):
     figures = json.loads(lines[-1])
     assert figures == json.loads(out.read_text())
     assert figures["n_envs"] == 2 and figures["ceiling"] > 0 and figures["vec_env"] > 0
+    assert figures["robot"] == "cassie" and lines[0].startswith("gaitlab bench: robot=cassie, ")

@@ -67,7 +67,12 @@ def test_fields_are_overridable_and_typed():
     ("style.clerance=0.1", "style.clerance=0.1: unknown key; style has: name, clearance"),
     ("style.clearance=-0.1", "style.clearance=-0.1: must be > 0"),
     ("style.double_support_ratio=1.0", "style.double_support_ratio=1.0: must be in [0, 1)"),
-    ("style.clearance=5.0", "style.clearance=5.0: must be below the robot's base height (1.03 m"),
+    ("style.clearance=5.0", "style.clearance=5.0: must be below the robot's hip (0.916 m: robot.leg_scale x Cassie's"),
+    ("robot.leg_scale=-1", "robot.leg_scale=-1: must be a number > 0 (the robot's hip-pitch height over Cassie's)"),
+    ("robot.leg_scale=abc", "robot.leg_scale=abc: must be a number > 0"),
+    ("robot.action_limit=-1", "robot.action_limit=-1.0: must be > 0 (rad"),
+    ("robot.kp=[1,1,1,1,-1,1,1,1,1,1]", "robot.kp=[1.0, 1.0, 1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0]: must be >= 0"),
+    ("robot.nominal_base_height=0.05", "robot.nominal_base_height=0.05: must be between robot.min_base_height"),
     ("ppo.learning_rate=0", "ppo.learning_rate=0.0: must be > 0"),
     ("style.name=clearance_0.20", "style.name=clearance_0.20: the name of the option style=clearance_0.20, whose "
                                   "clearance is 0.2, not 0.12; give this style a name of its own"),

@@ -145,11 +145,12 @@ def test_berkeley_trains_a_few_thousand_samples(tmp_path):
 
 def test_a_model_without_the_robots_names_says_which_are_missing():
     cassie = Path(__import__("mujoco_menagerie").get("agility_cassie").xml("scene"))
-    with pytest.raises(ModelLoadError, match=r"not a model of robot=berkeley_humanoid; it has no LL_HR, LL_HAA"):
+    with pytest.raises(ModelLoadError, match=r"not a model of robot=berkeley_humanoid; it has no LL_HR, LL_HAA") as error:
         from gaitlab.envs.robot import build_model
 
         cfg = compose([*BERKELEY, f"robot.mjcf={cassie}"])
         build_model(cfg.robot, cfg.sim)
+    assert str(error.value).count("LL_HR") == 1  # a motor's joint and actuator share its name: each missing name once
     with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, cassie, unitree_h1"):
         compose(["robot=nao"])
 
@@ -198,3 +199,18 @@ def test_an_option_added_to_a_saved_config_is_scaled_to_its_robot():
     later = config.from_container(saved, ["style=clearance_0.20", "command=lateral"], allow_groups=True)
     assert later.style == compose([*BERKELEY, "style=clearance_0.20"]).style
     assert later.command == compose([*BERKELEY, "command=lateral"]).command
+
+
+def test_a_robots_gains_and_clearance_are_checked_and_a_study_shows_its_values_at_the_robots_size():
+    from gaitlab.sweep import dry_run
+
+    with pytest.raises(ConfigError, match=r"^robot.held_kp=-5.0: must be >= 0$"):
+        compose(["robot=unitree_h1", "robot.held_kp=-5"])
+    with pytest.raises(ConfigError, match=r"^style.clearance=0.5: must be below the robot's hip \(0.41 m: robot.leg_scale"):
+        compose([*BERKELEY, "style.clearance=0.5"])
+    text = dry_run(["style=clearance", *BERKELEY, "seeds=1"])
+    lines = text.splitlines()
+    assert lines[1].startswith("robot=berkeley_humanoid: the style and command options are at its size (robot.leg_scale=0.4477: ")
+    scaled = compose([*BERKELEY, "style=clearance_0.20"])
+    assert any(f"(clearance {scaled.style.clearance} m" in line and f"command ({scaled.command.vx}, 0.0) m/s)" in line
+               for line in lines)

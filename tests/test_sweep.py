@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+import gaitlab.resume
 import gaitlab.train
 from gaitlab import config as config_module
 from gaitlab import launchers, policies, runs, studies, sweep
@@ -183,9 +184,9 @@ class FakeTraining:
 def fake(monkeypatch):
     def install(**kwargs):
         training = FakeTraining(**kwargs)
-        # launchers imports these from gaitlab.train when a job runs
+        # launchers imports these from gaitlab.train and gaitlab.resume when a job runs
         monkeypatch.setattr(gaitlab.train, "train", training.train)
-        monkeypatch.setattr(gaitlab.train, "resume", training.resume)
+        monkeypatch.setattr(gaitlab.resume, "resume", training.resume)
         return training
     return install
 

@@ -14,9 +14,10 @@ import pytest
 from gaitlab import runs
 from gaitlab.config import compose, load
 from gaitlab.envs.biped import SineGaitEnv
-from gaitlab.errors import RunFailed, RunFolderError
+from gaitlab.errors import ConfigError, RunFailed, RunFolderError
 from gaitlab.runs import checkpoints
-from gaitlab.train import resume, train
+from gaitlab.resume import resume
+from gaitlab.train import train
 
 EPISODE_COLUMNS = {"timesteps", "survival_steps", "imitation_nominal", "imitation", "performance", "return",
                    "terminated", "truncated"}
@@ -155,7 +156,7 @@ def test_a_real_signal_checkpoints_and_resume_finishes(tmp_path, signum):
     args = [*TINY, "train.total_timesteps=200000", "run.name=sig", f"run.root={tmp_path}"]
     process = _gaitlab("train", *args, cwd=tmp_path)
     run = runs.RunPaths(tmp_path / "sig")
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 300  # a busy machine is slow to start training
     while time.monotonic() < deadline and not (run.episodes.exists() and len(run.episodes.read_text()) > 2000):
         time.sleep(0.2)
     process.send_signal(signum)
@@ -223,7 +224,7 @@ def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_r
     from stable_baselines3 import PPO
 
     from gaitlab.schedules import KLAdaptiveRate
-    from gaitlab.train import branch
+    from gaitlab.resume import branch
 
     run = train(compose([*tiny_overrides, "train.total_timesteps=1024", "run.name=switch"]))
     assert PPO.load(run.model).learning_rate == pytest.approx(3e-4)
@@ -238,7 +239,7 @@ def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_r
 
 
 def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it_was(tiny_overrides):
-    from gaitlab.train import branch
+    from gaitlab.resume import branch
 
     source = train(compose([*tiny_overrides, "train.total_timesteps=1024", "train.checkpoint_every=512",
                             "run.name=source"]))
@@ -260,7 +261,7 @@ def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it
 
 def test_a_branch_needs_a_checkpoint_file(trained_run):
     from gaitlab.errors import RunFolderError
-    from gaitlab.train import branch
+    from gaitlab.resume import branch
 
     with pytest.raises(RunFolderError, match="not a checkpoint"):
         branch(trained_run / "model.zip")
@@ -331,7 +332,7 @@ def test_committed_checkpoints_that_pickled_the_old_module_paths_still_load(chec
 
 
 def test_a_branch_from_a_checkpoint_at_its_budget_is_refused_before_anything_is_made(tiny_overrides):
-    from gaitlab.train import branch
+    from gaitlab.resume import branch
 
     run = train(compose([*tiny_overrides, "train.total_timesteps=256", "run.name=short"]))
     [(_, checkpoint)] = checkpoints(run)[-1:]
@@ -391,3 +392,16 @@ def test_cli_train_dry_run_prints_the_config_and_creates_nothing(tmp_path):
     (tmp_path / "config.yaml").write_text(result.stdout)
     assert load(tmp_path / "config.yaml") == compose(["style=clearance_0.20", f"run.root={tmp_path / 'runs'}"])
     assert not (tmp_path / "runs").exists()
+
+
+def test_a_run_goes_on_only_on_the_robot_it_was_trained_on(tiny_overrides):
+    from gaitlab.resume import branch
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=512", "train.checkpoint_every=256", "run.name=cassie"]))
+    before = sorted(run.root.parent.iterdir())
+    for attempt in (lambda: resume(run.root, ["robot=unitree_h1", "train.total_timesteps=1024"]),
+                    lambda: branch(checkpoints(run)[0][1], ["robot=unitree_h1", "train.total_timesteps=1024"])):
+        with pytest.raises(ConfigError, match="^robot=unitree_h1: this run's policy was trained on robot=cassie, .*"
+                                              "train robot=unitree_h1 from scratch: gaitlab train robot=unitree_h1$"):
+            attempt()
+    assert sorted(run.root.parent.iterdir()) == before

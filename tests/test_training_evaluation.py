@@ -7,7 +7,8 @@ import pytest
 from gaitlab import callbacks, criteria, metrics, policies, runs
 from gaitlab.config import compose, load, save
 from gaitlab.errors import ConfigError
-from gaitlab.train import resume, train
+from gaitlab.resume import resume
+from gaitlab.train import train
 from tests.helpers import TINY
 
 EVAL = ["train.eval_every=512", "train.eval_episodes_during=2"]

@@ -9,7 +9,8 @@ from gaitlab import plots, runs
 from gaitlab.config import compose, load, save
 from gaitlab.errors import ConfigError, RunFolderError
 from gaitlab.evaluate import evaluate
-from gaitlab.train import resume, run_name, train
+from gaitlab.resume import resume
+from gaitlab.train import run_name, train
 from tests.helpers import TINY
 
 

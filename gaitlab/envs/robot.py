@@ -61,7 +61,7 @@ def _check_names(model: mujoco.MjModel, path: Path, robot: RobotConfig) -> None:
     """Every name the robot's config gives is in the model, or one line names the missing ones."""
     wanted = [(mujoco.mjtObj.mjOBJ_JOINT, robot.observed_joints + robot.spring_joints + robot.hip_pitch_joints),
               (mujoco.mjtObj.mjOBJ_ACTUATOR, robot.motors), (mujoco.mjtObj.mjOBJ_BODY, [robot.base_body, *robot.feet])]
-    missing = [name for kind, names in wanted for name in dict.fromkeys(names) if mujoco.mj_name2id(model, kind, name) < 0]
+    missing = list(dict.fromkeys(name for kind, names in wanted for name in names if mujoco.mj_name2id(model, kind, name) < 0))
     if missing:
         raise ModelLoadError(f"{path}: not a model of robot={robot.name}; it has no {', '.join(missing)}")
 
