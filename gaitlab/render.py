@@ -32,7 +32,7 @@ from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, is_range
 VIDEO_FILE = "episode.mp4"
 SNAPSHOT_PREFIX = "left_foot_peak"
 MAX_SNAPSHOTS = 4
-STRIP_STEM = "styles_strip"
+STRIP_STEM = "snapshots_strip"
 ASKED_COLUMNS = (*metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS)  # of a steps row
 
 
@@ -47,9 +47,9 @@ def render(
 
     Writes an MP4 at the control rate (1 / 0.03 s) and PNG snapshots at the moments the left foot
     is highest: the peaks of its MAX_SNAPSHOTS highest complete swings (gaitlab.metrics.swings),
-    or the episode's highest moment when it has none. With a schedule, one snapshot per part of
-    the episode (from the start, then from each switch) instead, and STRIP_STEM.png/.pdf: those
-    snapshots side by side, each titled with its style and command. The video leaves out floor reflections and
+    or the episode's highest moment when it has none; with a schedule, one snapshot per part of
+    the episode (from the start, then from each switch) instead. STRIP_STEM.png/.pdf puts the
+    snapshots side by side, each titled with its time, style and command. The video leaves out floor reflections and
     shadows, which triple the cost of a software-rendered frame; the snapshots keep them.
 
     Args:
@@ -157,8 +157,6 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     finally:
         renderer.close()
         env.close()
-    if not switches:
-        return [video, *snapshots]
     titles = [snapshot_title(rows[step]) for step in steps]
     return [video, *snapshots, *save_snapshot_strip(snapshots, titles, folder / STRIP_STEM)]
 
@@ -321,7 +319,7 @@ def _child_main(request: str) -> int:
 
 
 def save_snapshot_strip(snapshots: Sequence[Path], titles: Sequence[str], stem: Path) -> list[Path]:
-    """Rendered snapshots side by side, one titled panel each (gaitlab render with a schedule)."""
+    """Rendered snapshots side by side, one titled panel each."""
     import imageio.v3 as iio
 
     images = [iio.imread(snapshot) for snapshot in snapshots]

@@ -23,7 +23,8 @@ def test_render_writes_a_video_of_the_episode_and_snapshots(tiny_run):
 
     # This process has imported MuJoCo (the fixtures trained), so render runs in a child process.
     files = render.render(tiny_run, overrides=["task.episode_steps=6"])
-    video, *snapshots = files
+    video, *snapshots, strip_png, strip_pdf = files
+    assert strip_png.name == "snapshots_strip.png" and strip_pdf.name == "snapshots_strip.pdf"
     assert video == tiny_run / "render" / "episode.mp4" and video.stat().st_size > 0
     frames = iio.imread(video)
     assert frames.shape == (6, renderer.FRAME_HEIGHT, renderer.FRAME_WIDTH, 3) and frames.std() > 0
@@ -45,7 +46,7 @@ def test_a_scheduled_render_has_one_snapshot_per_part_and_a_titled_strip_of_them
     first, second = (float(s.name.removeprefix("left_foot_peak_t").removesuffix("s.png")) for s in snapshots)
     # One snapshot before the switch, one after: the switch applies from the step that ends at 0.12 s.
     assert first <= 0.09 < second
-    assert strip_png.name == "styles_strip.png" and strip_pdf.name == "styles_strip.pdf"
+    assert strip_png.name == "snapshots_strip.png" and strip_pdf.name == "snapshots_strip.pdf"
     height, width, _ = iio.imread(strip_png).shape
     assert width > 1.5 * height  # two panels side by side
 
