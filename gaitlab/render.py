@@ -163,9 +163,10 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
 
 def snapshot_title(row: dict[str, Any]) -> str:
     """What a steps row asked for, as a strip panel's title: time, style and command."""
-    return (f"t = {row['t']:.2f} s: clearance {row['style_clearance']:.2f} m\n"
-            f"Δh/h {row['style_double_support_ratio']:.2f}, T {row['style_period']:.2f} s, "
-            f"v ({row['command_vx']:.2f}, {row['command_vy']:.2f}) m/s")
+    # three significant digits: a small robot's 0.0537 m clearance and 0.562 s period read as asked
+    return (f"t = {row['t']:.2f} s: clearance {row['style_clearance']:.3g} m\n"
+            f"Δh/h {row['style_double_support_ratio']:.3g}, T {row['style_period']:.3g} s, "
+            f"v ({row['command_vx']:.3g}, {row['command_vy']:.3g}) m/s")
 
 
 def _switches(config_path: Path, cfg: Config, overrides: list[str],

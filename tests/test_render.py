@@ -80,7 +80,9 @@ def test_a_scheduled_episode_has_one_snapshot_per_part():
 def test_a_strip_panel_is_titled_with_the_time_style_and_command_of_its_step():
     row = {"t": 6.09, "style_clearance": 0.2, "style_double_support_ratio": 0.25, "style_period": 0.72,
            "command_vx": 0.45, "command_vy": -0.1}
-    assert render.snapshot_title(row) == "t = 6.09 s: clearance 0.20 m\nΔh/h 0.25, T 0.72 s, v (0.45, -0.10) m/s"
+    assert render.snapshot_title(row) == "t = 6.09 s: clearance 0.2 m\nΔh/h 0.25, T 0.72 s, v (0.45, -0.1) m/s"
+    small = {**row, "style_clearance": 0.0537, "style_period": 0.562, "command_vx": 0.4015, "command_vy": 0.0}
+    assert render.snapshot_title(small) == "t = 6.09 s: clearance 0.0537 m\nΔh/h 0.25, T 0.562 s, v (0.402, 0) m/s"
 
 
 def test_osmesa_is_chosen_only_without_a_display_or_a_choice(monkeypatch):
