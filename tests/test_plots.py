@@ -98,6 +98,16 @@ def test_foot_heights_show_two_strides_of_the_longest_period_on_one_height_scale
             np.testing.assert_array_equal(line.get_ydata(), window[column])
 
 
+def test_a_reference_panel_with_a_long_label_keeps_its_title_inside_the_figure():
+    label = "robot=unitree_h1, command.vx=0.5628, style.clearance=0.1056, style.period=0.788, train.seed=0"
+    fig = plots.reference_figure({label: compose(["robot=unitree_h1"]).style})
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()  # lays the figure out as saving it does
+    title, figure = fig.axes[0].title.get_window_extent(), fig.bbox
+    assert figure.x0 <= title.x0 and title.x1 <= figure.x1
+
+
 def test_a_folder_of_a_study_and_loose_runs_plots_each_set(tiny_study, tiny_run, tmp_path, capsys):
     folder = tmp_path / "runs"  # holds tiny_run already
     shutil.move(tiny_study, folder / tiny_study.name)

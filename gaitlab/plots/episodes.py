@@ -29,6 +29,7 @@ FOOT_PANELS_PER_ROW = 4
 
 
 PANEL_TITLE_WIDTH = 48  # characters per line of a panel's title
+REFERENCE_TITLE_WIDTH = 80  # the same for the reference figure's full-width panels
 
 
 def reference_figure(styles: Mapping[str, StyleConfig]) -> Figure:
@@ -43,8 +44,9 @@ def reference_figure(styles: Mapping[str, StyleConfig]) -> Figure:
                         label="double support")
         ax.plot(time, heights[:, 0], color=LEFT, label="left foot")
         ax.plot(time, heights[:, 1], color=RIGHT, label="right foot")
-        ax.set_title(f"({letter}) {label}: h − Δh = {style.clearance:g} m, Δh/h = {style.double_support_ratio:g}, "
-                     f"T = {style.period:g} s", fontsize="medium")
+        ax.set_title(textwrap.fill(f"({letter}) {label}: h − Δh = {style.clearance:g} m, Δh/h = "
+                                   f"{style.double_support_ratio:g}, T = {style.period:g} s", REFERENCE_TITLE_WIDTH),
+                     fontsize="medium")
         ax.set_ylabel("reference height (m)")
         ax.set_ylim(0, None)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
