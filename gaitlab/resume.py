@@ -32,8 +32,9 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     evaluation and status, with nothing more trained.
     """
     run = open_run(path)
-    _check_resume_groups(run, overrides)
     before = config_module.load(run.config)
+    _check_same_robot(before, overrides)
+    _check_resume_groups(run, overrides)
     cfg = config_module.load(run.config, overrides, within_ranges=False)
     changed = config_module.changed_keys(before, cfg)
     _check_resume_changes(run, changed, overrides)
@@ -207,7 +208,6 @@ def _wall_s_at(run: RunPaths, timesteps: int, status: dict) -> float:
 def _check_resume_groups(run: RunPaths, overrides) -> None:
     """A resume keeps the run's config groups; changing one (style=...) is a branch."""
     groups = [o for o in overrides if override_key(o) in GROUPS]
-    _check_same_robot(config_module.load(run.config), overrides)
     if groups:
         raise ConfigError(f"{groups[0]}: a resume continues the same experiment and keeps its config groups; "
                           f"to change one, branch a new run: {_branch_command(run, overrides)}")
