@@ -103,7 +103,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("dynamics.payload", lambda value, cfg: value is None or (len(value) == 2 and value[0] <= value[1]),
      "must be [low, high] kg, or null for none"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or value >= 0, "must be >= 0, or null for none")
-      for key in ("com_offset", "encoder_offset")),
+      for key in ("com_offset", "encoder_offset", "push_recovery")),
     ("dynamics.observation_noise", lambda value, cfg: value >= 0, "must be >= 0 (times legged_gym's level; 0: none)"),
     ("dynamics.push_interval", lambda value, cfg: value is None or value[0] > 0, "must be > 0 s apart"),
     ("dynamics.push_interval", lambda value, cfg: value is None or (cfg.dynamics.push_velocity is None) != (cfg.dynamics.push_force is None),

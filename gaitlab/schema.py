@@ -189,6 +189,7 @@ class DynamicsConfig:
     push_velocity: Optional[list[float]] = None  # m/s: a push changes the pelvis's horizontal velocity by this
     push_force: Optional[list[float]] = None  # N: ... or holds a horizontal pelvis force this large
     push_duration: float = 0.2  # s that a push force is held
+    push_recovery: Optional[float] = None  # s after a push's start that the commanded path follows the pelvis
 
 
 @dataclass

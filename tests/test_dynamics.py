@@ -76,6 +76,31 @@ def test_a_push_kicks_the_pelvis_by_its_size_and_a_force_is_held_for_its_duratio
         assert np.linalg.norm(held.data.xfrc_applied[pelvis, :3]) == pytest.approx(50.0 if on else 0.0)
 
 
+def test_after_a_push_the_commanded_path_follows_the_pelvis_then_goes_on_from_there():
+    pushed = [*RANDOMIZED, "dynamics.push_interval=[0.6,0.6]", "dynamics.push_velocity=[0.5,0.5]"]
+    env = SineGaitEnv(compose([*pushed, "dynamics.push_recovery=0.15"]))
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape)
+    while env.time < 0.6 - 1e-9:  # before the push: the path is the command from the start (eq. 9)
+        env.step(zero)
+        np.testing.assert_allclose(env._path(), env.command * env.time)
+    for _ in range(4):  # the push comes at the step from 0.6 s; its recovery ends at 0.75 s
+        env.step(zero)
+        np.testing.assert_array_equal(env._path(), env.pelvis_position()[:2])
+    left_at, where = env.time, env.pelvis_position()[:2].copy()
+    for _ in range(3):
+        env.step(zero)
+        np.testing.assert_allclose(env._path(), where + env.command * (env.time - left_at))
+    assert np.linalg.norm(where - env.command * left_at) > 0.01  # the push moved the path
+    unmoved = SineGaitEnv(compose(pushed))  # the nominal model's path, also with pushes, unless asked
+    assert unmoved.config.dynamics.push_recovery == 1.0 and compose([]).dynamics.push_recovery is None
+    moved_never = SineGaitEnv(compose([*pushed, "dynamics.push_recovery=null"]))
+    moved_never.reset(seed=0)
+    for _ in range(30):
+        moved_never.step(zero)
+    np.testing.assert_allclose(moved_never._path(), moved_never.command * moved_never.time)
+
+
 def test_the_policy_sees_the_joints_through_offset_encoders():
     env = SineGaitEnv(compose([*RANDOMIZED, "dynamics.observation_noise=0.0", "dynamics.encoder_offset=0.05"]))
     obs, _ = env.reset(seed=3)
@@ -116,7 +141,8 @@ def test_a_randomized_run_trains_and_says_so_in_its_name(tmp_path):
 
 def test_bad_dynamics_are_one_line_each():
     cases = {"dynamics.push_duration=0": "must be > 0", "dynamics.latency=[0,16]": "at most one control step (15",
-             "dynamics.mass_scale=[0,1]": "0 < low", "dynamics.push_interval=null": "needs dynamics.push_interval"}
+             "dynamics.mass_scale=[0,1]": "0 < low", "dynamics.push_interval=null": "needs dynamics.push_interval",
+             "dynamics.push_recovery=-1": "must be >= 0"}
     for override, message in cases.items():
         with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace("[", r"\[")):
             compose([*RANDOMIZED, override])

@@ -13,3 +13,4 @@ push_interval: null
 push_velocity: null
 push_force: null
 push_duration: 0.2
+push_recovery: null

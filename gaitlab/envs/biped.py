@@ -248,6 +248,8 @@ class SineGaitEnv(gym.Env):
             mujoco.mj_step(self.model, self.data, nstep=self.substeps - late)
         mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
         self._steps += 1
+        if self._randomizer and self._randomizer.recovering(self._episode_dynamics, self.time):
+            self._path_anchor = (self.time, self.pelvis_position()[:2].copy())
 
     def render(self):
         if self._renderer is None:

@@ -51,6 +51,7 @@ class Episode:
     latency: int
     next_push: float
     push_left: float = 0.0  # s that the current push force is still held
+    recovery_until: float = -math.inf  # s: until then the commanded path restarts from the pelvis
 
 
 class Randomizer:
@@ -119,4 +120,12 @@ class Randomizer:
         else:
             start = self.layout.root_qvel.start
             data.qvel[start:start + 2] += rng.uniform(*d.push_velocity) * direction
+        if d.push_recovery is not None:
+            episode.recovery_until = now + d.push_recovery
         episode.next_push = self.next_push(now, rng)
+
+    @staticmethod
+    def recovering(episode: Episode, now: float) -> bool:
+        """Whether a push's recovery is still on: the commanded path (eq. 9) then follows the pelvis, so
+        that the tracking termination judges the walking after a push, not how far the push moved it."""
+        return now < episode.recovery_until - 1e-9
