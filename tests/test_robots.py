@@ -151,29 +151,45 @@ def test_a_model_without_the_robots_names_says_which_are_missing():
         cfg = compose([*BERKELEY, f"robot.mjcf={cassie}"])
         build_model(cfg.robot, cfg.sim)
     assert str(error.value).count("LL_HR") == 1  # a motor's joint and actuator share its name: each missing name once
-    with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, cassie, unitree_h1"):
+    with pytest.raises(ConfigError, match="robot=nao: unknown option; robot has: berkeley_humanoid, booster_t1, cassie, unitree_h1"):
         compose(["robot=nao"])
 
 
-def test_h1_holds_the_joints_the_policy_does_not_drive_at_its_standing_pose():
+# robot: (motors, held actuators, where the file puts their torque limits: a motor's ctrlrange or the joint's)
+HUMANOIDS = {
+    "unitree_h1": (10, ["torso", "left_shoulder_pitch", "left_shoulder_roll", "left_shoulder_yaw", "left_elbow",
+                        "right_shoulder_pitch", "right_shoulder_roll", "right_shoulder_yaw", "right_elbow"], "ctrlrange"),
+    "booster_t1": (12, ["AAHead_yaw", "Head_pitch", "Left_Shoulder_Pitch", "Left_Shoulder_Roll", "Left_Elbow_Pitch",
+                        "Left_Elbow_Yaw", "Right_Shoulder_Pitch", "Right_Shoulder_Roll", "Right_Elbow_Pitch",
+                        "Right_Elbow_Yaw", "Waist"], "actfrcrange"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HUMANOIDS))
+def test_a_humanoid_holds_the_joints_the_policy_does_not_drive_at_its_standing_pose(name):
     from gaitlab.envs.biped import SineGaitEnv
 
-    env = SineGaitEnv(compose(["robot=unitree_h1"]))
+    motors, expected_held, limits = HUMANOIDS[name]
+    env = SineGaitEnv(compose([f"robot={name}"]))
     obs, _ = env.reset(seed=0)
     robot, model, data = env.config.robot, env.model, env.data
-    assert obs.shape == (15 + 2 * 10,) and env.action_space.shape == (10,)
+    assert obs.shape == (15 + 2 * motors,) and env.action_space.shape == (motors,)
     held = [model.actuator(i).name for i in env.layout.held_actuators]
-    assert held == ["torso", "left_shoulder_pitch", "left_shoulder_roll", "left_shoulder_yaw", "left_elbow",
-                    "right_shoulder_pitch", "right_shoulder_roll", "right_shoulder_yaw", "right_elbow"]
+    assert held == expected_held  # each actuator drives the joint of its name
+    pose = np.array([robot.home_joints.get(joint, [0.0])[0] for joint in held])  # the standing pose (T1's arms: not 0)
+    np.testing.assert_allclose([data.joint(joint).qpos[0] for joint in held], pose)
     rng = np.random.default_rng(0)
     for _ in range(5):
-        env.step(rng.uniform(-0.3, 0.3, 10))
-    q = np.array([data.joint(name).qpos[0] for name in held])
-    qdot = np.array([data.joint(name).qvel[0] for name in held])
-    limit = np.abs(np.array([model.actuator(name).ctrlrange for name in held])).max(axis=1)  # the motors' torques
+        env.step(rng.uniform(-0.3, 0.3, motors))
+    q = np.array([data.joint(joint).qpos[0] for joint in held])
+    qdot = np.array([data.joint(joint).qvel[0] for joint in held])
     mujoco.mj_forward(model, data)
-    expected = np.clip(robot.held_kp * (0.0 - q) - robot.held_kd * qdot, -limit, limit)  # `home`: all 0
-    np.testing.assert_allclose([data.actuator(name).force[0] for name in held], expected, atol=1e-9)
+    force = np.array([data.actuator(joint).force[0] for joint in held])
+    law = robot.held_kp * (pose - q) - robot.held_kd * qdot
+    limit = np.abs(np.array([model.actuator(joint).ctrlrange if limits == "ctrlrange"
+                             else model.jnt_actfrcrange[model.joint(joint).id] for joint in held])).max(axis=1)
+    np.testing.assert_allclose(force, np.clip(law, -limit, limit), atol=1e-9)
+    assert np.abs(law).max() > 0.1  # the joints moved, so the law was tested away from its target
     assert SineGaitEnv(compose([])).layout.held_actuators.size == 0  # Cassie drives every actuator
 
 
