@@ -46,7 +46,9 @@ def _groups_help() -> str:
             + "\n\nStyle and command options are Cassie's; on another robot they are scaled to its legs "
             "(robot=berkeley_humanoid style=paper is the paper's style at the Berkeley Humanoid's size; "
             "docs/robots.md). Values given as style.KEY=VALUE or command.KEY=VALUE are taken as they are, "
-            "in m, s and m/s.")
+            "in m, s and m/s. dynamics=randomized draws friction, masses, damping, gains, encoder offsets, "
+            "latency and sensor noise per episode and pushes the pelvis (docs/robustness.md). The ablation "
+            "options are single runs; a study of them with several seeds is gaitlab sweep ablation=NAME.")
 
 
 Overrides = Annotated[
@@ -127,7 +129,8 @@ def _print_final_evaluation(run) -> None:
     path = run.eval / "metrics.json"
     metrics = json.loads(path.read_text()) if path.is_file() else {}
     if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
-        print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')} ({path}):\n"
+        print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')} on dynamics="
+              f"{metrics.get('dynamics', 'nominal')} ({path}):\n"
               f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
 
 
@@ -163,9 +166,10 @@ def evaluate_run(
         help="Like --grid, at N points drawn uniformly from the run's ranges (seed 0) instead of the grid; "
              "default folder RUN/eval/off_grid.", show_default=False)] = None,
     robustness: Annotated[bool, typer.Option(
-        "--robustness", help="Run the fixed robustness protocol instead (kicks and held pelvis forces in 8 "
-                             "directions, friction, mass, latency, sensor noise; gaitlab.robustness) into "
-                             "robustness.csv, robustness.json and a figure.")] = False,
+        "--robustness", help="Run the fixed robustness protocol instead, on the nominal model (kicks and held "
+                             "pelvis forces in 8 directions, friction, mass, latency, sensor noise; "
+                             "docs/robustness.md; 1-4 min) into robustness.csv, robustness.json and a figure in "
+                             "RUN/eval (or --out); with --checkpoint on that model file.")] = False,
 ) -> None:
     """Evaluate a run's policy (model.zip, else its newest checkpoint, else best/) in deterministic episodes.
 
@@ -174,19 +178,25 @@ def evaluate_run(
     (style metrics per episode and their means) to RUN/eval/, prints the means on stderr and the
     folder. A run trained on ranges (style=range, command=range) is evaluated at one point by
     fixing its values, e.g. style.clearance=0.15 style.double_support_ratio=0.25 style.period=0.78
-    command.vx=0.3 command.vy=0.1; a value outside the trained range is refused.
+    command.vx=0.3 command.vy=0.1; a value outside the trained range is refused. Episodes run on the
+    nominal model, as the evaluations during training, also for a dynamics=randomized run; give
+    dynamics=randomized to evaluate on its randomized physics.
     """
     with _reported_errors():
         from gaitlab.evaluate import evaluate, results_folder
         from gaitlab.runs import RunPaths
 
         if robustness:
-            if grid or off_grid or overrides or episodes or checkpoint:
-                raise GaitlabError("--robustness runs its fixed protocol on the run's own policy and config; "
-                                   "give it alone (with --out)")
+            given = [name for name, value in (("--grid", grid), ("--off-grid", off_grid), ("--episodes", episodes),
+                                              ("overrides", overrides)) if value]
+            if given:
+                raise GaitlabError(f"--robustness runs its fixed protocol with the run's config; leave out "
+                                   f"{' and '.join(given)} (--out and --checkpoint may go with it)")
             from gaitlab import robustness as robustness_module
 
-            summary = robustness_module.report(run, out=out)
+            summary = robustness_module.report(run, out=out, checkpoint=checkpoint)
+            model = summary["model"]
+            print(f"tested {model['path']} ({model['timesteps']} samples) on dynamics=nominal", file=sys.stderr)
             for line in robustness_module.summary_lines(summary):
                 print(line, file=sys.stderr)
             print(out if out is not None else RunPaths(run).eval)
@@ -206,7 +216,8 @@ def evaluate_run(
         result = evaluate(run, episodes, overrides or [], out, checkpoint)
     model = result["model"]
     print(f"evaluated {model['path']} ({model['timesteps']} samples, sha256 {model['sha256'][:12]}…) in "
-          f"{_count(episodes, 'episode')}{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
+          f"{_count(episodes, 'episode')} on dynamics={result['dynamics']}"
+          f"{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
           f"by gaitlab {result['gaitlab']}", file=sys.stderr)
     print(_metrics_table(result["mean"]), file=sys.stderr)
     print(out if out is not None else results_folder(RunPaths(run), result["overrides"], checkpoint, Path(model["path"])))

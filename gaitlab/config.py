@@ -45,8 +45,9 @@ PER_LEG_KEYS = ("kp", "kd", "nominal_targets")
 
 
 # Keys of which at most one may be set (not null): an override that sets one sets the others to null,
-# unless it sets them too, so `ppo.desired_kl=0.01` on the recipe replaces its halving rate.
-EXCLUSIVE_KEYS = (("ppo.desired_kl", "ppo.learning_rate_half_life"),)
+# unless it sets them too, so `ppo.desired_kl=0.01` on the recipe replaces its halving rate, and
+# `dynamics.push_force=[50,100]` on dynamics=randomized its kicks.
+EXCLUSIVE_KEYS = (("ppo.desired_kl", "ppo.learning_rate_half_life"), ("dynamics.push_velocity", "dynamics.push_force"))
 
 
 def _exclusive(overrides: list[str]) -> list[str]:
@@ -64,6 +65,11 @@ def _exclusive(overrides: list[str]) -> list[str]:
 def config_dir() -> Path:
     """The folder holding config.yaml and one subfolder per group."""
     return Path(str(resources.files("gaitlab.conf")))
+
+
+def studies_dir() -> Path:
+    """The folder holding one subfolder of study files per kind (sweeps/, ships as gaitlab.sweeps)."""
+    return Path(str(resources.files("gaitlab.sweeps")))
 
 
 def group_options(group: str) -> list[str]:
@@ -180,6 +186,14 @@ def check_rollout_overrides(overrides: list[str] | tuple[str, ...]) -> None:
             used = ", ".join(f.name for f in dataclasses.fields(Config) if f.name not in TRAINING_ONLY_SECTIONS)
             raise ConfigError(f"{override}: a training setting, which a trained policy's rollouts do not use; "
                               f"evaluate with overrides of {used} (or train.device)")
+
+
+def on_nominal_model(overrides: list[str] | tuple[str, ...]) -> list[str]:
+    """The overrides of a trained run's rollouts (gaitlab eval, --grid, render): on the nominal model,
+    as the evaluations during training and the robustness report, unless they choose a `dynamics=`
+    option; a `dynamics.KEY=VALUE` changes the nominal model."""
+    chosen = any(override_key(override) == "dynamics" for override in overrides)
+    return list(overrides) if chosen else ["dynamics=nominal", *overrides]
 
 
 def override_key(override: str) -> str:
@@ -352,6 +366,8 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
         data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
     except (OSError, OmegaConfBaseException, ValueError, yaml.YAMLError) as error:
         raise ConfigError(f"{path}: not a readable gaitlab config ({first_line(error)})") from None
+    if not data:
+        raise ConfigError(f"{path}: empty; not a gaitlab config")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a gaitlab config")
     try:
@@ -384,7 +400,9 @@ def _check_override(override: str, allow_groups: bool = True) -> None:
             raise ConfigError(f"{override}: a resumed run keeps its config groups; only key=value overrides apply")
         options = group_options(key)
         if value not in options:
-            raise ConfigError(f"{key}={value}: unknown option; {key} has: {', '.join(options)}")
+            study = (studies_dir() / key / f"{value}.yaml").is_file()
+            raise ConfigError(f"{key}={value}: unknown option; {key} has: {', '.join(options)}"
+                              + (f" ({key}={value} is a study: gaitlab sweep {key}={value})" if study else ""))
         return
     schema: Any = Config
     path = key.split(".")
@@ -406,6 +424,8 @@ def _omegaconf_message(error: OmegaConfBaseException) -> str:
     message = message.splitlines()[0]
     converted = (re.fullmatch(r"Value '(.*)' of type '\w+' could not be converted to (\w+)", message)
                  or re.fullmatch(r"Value '(.*)' is not a valid (bool) \(type \w+\)", message))
+    if key and "is not a ListConfig" in message:  # a number or a word where a list belongs
+        return f"{key}: must be a list, written [a, b, ...]"
     if key and converted and converted[2] in CONVERSIONS:  # "train.seed=1.5: must be an integer", as RULES say it
         value, allowed = converted[1], CONVERSIONS[converted[2]]
         whole = re.fullmatch(r"(-?\d+)\.0", value) if converted[2] == "Integer" else None

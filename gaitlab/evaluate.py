@@ -72,7 +72,7 @@ def evaluate(
     config_module.check_rollout_overrides(overrides)
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    cfg = config_module.load(paths.config, overrides, allow_groups=True)
+    cfg = config_module.load(paths.config, config_module.on_nominal_model(overrides), allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)  # before any warning: a policy that cannot run is one error
     for line in [*untrained_values(trained, cfg), *_trained_elsewhere(paths, trained, checkpoint)]:
@@ -82,7 +82,7 @@ def evaluate(
     for episode, (_, rows) in zip(result["episodes"], steps.groupby("episode", sort=True)):
         episode["asked"] = {column: float(rows[column].iloc[0]) for column in (*metrics.STYLE_COLUMNS,
                                                                                *metrics.COMMAND_COLUMNS)}
-    result = {**result, **provenance(source, overrides)}
+    result = {**result, **provenance(source, overrides, cfg.dynamics.name)}
     folder = Path(out) if out is not None else results_folder(paths, overrides, checkpoint, source.path)
     if (folder / EVAL_METRICS).is_file():
         print(f"gaitlab: replacing the evaluation in {folder}", file=sys.stderr)
@@ -148,9 +148,10 @@ def check_episodes(episodes: int) -> None:
         raise GaitlabError(f"episodes={episodes}: evaluate at least 1 episode")
 
 
-def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
-    """What an evaluation evaluated: the model file, its samples and sha256, the overrides, the code."""
-    return {"model": source.as_dict(), "overrides": list(overrides), "gaitlab": code_version()}
+def provenance(source: policies.PolicySource, overrides: list[str] | tuple[str, ...], dynamics: str) -> dict[str, Any]:
+    """What an evaluation evaluated: the model file, its samples and sha256, the overrides, the
+    physics it ran on (`dynamics`, the option's name) and the code."""
+    return {"model": source.as_dict(), "overrides": list(overrides), "dynamics": dynamics, "gaitlab": code_version()}
 
 
 def rollouts(cfg: Config, policy: BasePolicy, seeds: Iterable[int], env: SineGaitEnv | None = None,

@@ -122,7 +122,8 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     rows = []
     try:
         for number, point in enumerate(points, 1):
-            cfg = config_module.load(paths.config, [f"{key}={value}" for key, value in point.items()])
+            cfg = config_module.load(paths.config, config_module.on_nominal_model([f"{key}={value}" for key, value in point.items()]),
+                                     allow_groups=True)
             env = SineGaitEnv(cfg, model=model)
             try:
                 result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))
@@ -136,7 +137,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     folder = Path(out or (paths.eval if off_grid is None else paths.eval / EVAL_OFF_GRID))
     measured = criteria.goals(grid, trained.task.episode_steps)
     write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
-    record = {**provenance(source, []), "episodes": episodes,
+    record = {**provenance(source, [], cfg.dynamics.name), "episodes": episodes,
               "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0",
               "goals": measured}
     write_atomic(folder / EVAL_GRID_SOURCE, json.dumps(record, indent=2) + "\n")

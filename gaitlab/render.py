@@ -137,8 +137,9 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     from gaitlab.policies import check_fits, load
 
     paths = open_run(run)
-    cfg = config_module.load(paths.config, list(overrides), allow_groups=True)
-    switches, warnings = _switches(paths.config, cfg, list(overrides), schedule)
+    overrides = config_module.on_nominal_model(overrides)
+    cfg = config_module.load(paths.config, overrides, allow_groups=True)
+    switches, warnings = _switches(paths.config, cfg, overrides, schedule)
     policy, _ = load(paths.root, cfg.train.device)
     check_fits(policy, cfg)  # a policy that cannot run is one error, before any warning
     for line in warnings:

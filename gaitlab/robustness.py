@@ -33,7 +33,7 @@ from gaitlab import criteria, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.envs.dynamics import noise_amplitudes
 from gaitlab.envs.robot import build_model
-from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, step_record
+from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, provenance, step_record
 from gaitlab.figures import save_figure
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_ROBUSTNESS, open_run, write_atomic
@@ -64,13 +64,14 @@ class Protocol:
 
 
 def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | None = None,
-           show_progress: bool = True) -> dict[str, Any]:
-    """Runs `protocol` on a run's policy; writes robustness.csv (one row per trial), robustness.json
-    (`summarize`) and robustness.png/pdf (`figure`) into `out` (default RUN/eval) and returns the summary."""
+           show_progress: bool = True, checkpoint: Path | str | None = None) -> dict[str, Any]:
+    """Runs `protocol` on a run's policy (or on `checkpoint`, a model file, with the run's config);
+    writes robustness.csv (one row per trial), robustness.json (`summarize`, and the model it tested)
+    and robustness.png/pdf (`figure`) into `out` (default RUN/eval) and returns the summary."""
     paths = open_run(run)
     # The nominal model (a randomized run's too), where only falls end an episode.
     cfg = config_module.load(paths.config, ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
-    policy, _ = policies.load(paths.root, cfg.train.device)
+    policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)
     if ranged(cfg.style) or ranged(cfg.command):
         raise GaitlabError(f"{paths.root}: trained on ranges of styles or commands; the robustness protocol needs "
@@ -86,7 +87,7 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     if progress:
         progress.close()
     table = pd.DataFrame(rows, columns=COLUMNS)
-    result = summarize(table, protocol)
+    result = {**summarize(table, protocol), **provenance(source, [], cfg.dynamics.name)}
     folder = Path(out) if out is not None else paths.eval
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / ROBUSTNESS_CSV, table.to_csv(index=False))
@@ -243,14 +244,26 @@ def summarize(table: pd.DataFrame, protocol: Protocol) -> dict[str, Any]:
             "walks": conditions, "protocol": protocol.__dict__}
 
 
+UNITS = {"friction": "friction", "mass": "x mass", "latency": "control steps of latency",
+         "noise": "x legged_gym's sensor noise"}
+
+
 def summary_lines(summary: dict[str, Any]) -> list[str]:
-    """robustness.json in a few lines: the largest kick and force per direction, and where it walks."""
-    directions = summary["by_direction"]
-    lines = ["direction (deg)   " + " ".join(f"{angle:>6}" for angle in directions),
-             "largest kick m/s  " + " ".join(f"{d.get('kick', float('nan')):>6.1f}" for d in directions.values()),
-             "largest force N   " + " ".join(f"{d.get('force', float('nan')):>6.0f}" for d in directions.values())]
+    """robustness.json in a few lines: the kicks survived per size, the largest kick and force per
+    direction (at every phase; "none": not even the smallest), and where it walks."""
+    def largest(value: float, digits: int) -> str:
+        return f"{'none' if value == 0 else f'{value:.{digits}f}':>6}"
+
+    directions, protocol = summary["by_direction"], summary["protocol"]
+    trials = protocol["directions"] * len(protocol["phases"])  # kicks of one size
+    lines = ["kicks survived   " + ", ".join(f"{size} m/s {round(share * trials)} of {trials}"
+                                            for size, share in summary["kick_survival"].items()),
+             "direction (deg)  " + " ".join(f"{angle:>6}" for angle in directions),
+             "largest kick m/s " + " ".join(largest(d.get("kick", float("nan")), 1) for d in directions.values()),
+             "largest force N  " + " ".join(largest(d.get("force", float("nan")), 0) for d in directions.values())]
     for test, values in summary["walks"].items():
-        lines.append(f"walks at {test}: " + ", ".join(f"{value} {'yes' if walks else 'no'}" for value, walks in values.items()))
+        lines.append(f"walks at {UNITS.get(test, test)}: "
+                     + ", ".join(f"{value} {'yes' if walks else 'no'}" for value, walks in values.items()))
     return lines
 
 

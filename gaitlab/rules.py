@@ -106,8 +106,10 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
       for key in ("com_offset", "encoder_offset", "push_recovery")),
     ("dynamics.observation_noise", lambda value, cfg: value >= 0, "must be >= 0 (times legged_gym's level; 0: none)"),
     ("dynamics.push_interval", lambda value, cfg: value is None or value[0] > 0, "must be > 0 s apart"),
-    ("dynamics.push_interval", lambda value, cfg: value is None or (cfg.dynamics.push_velocity is None) != (cfg.dynamics.push_force is None),
-     "needs one of dynamics.push_velocity (kicks) and dynamics.push_force (held forces)"),
+    ("dynamics.push_interval", lambda value, cfg: value is None or cfg.dynamics.push_velocity is not None
+     or cfg.dynamics.push_force is not None, "needs one of dynamics.push_velocity (kicks) and dynamics.push_force (held forces)"),
+    ("dynamics.push_force", lambda value, cfg: value is None or cfg.dynamics.push_velocity is None,
+     "held forces and dynamics.push_velocity (kicks) are two kinds of push: set the other to null"),
     ("robot.mjcf", lambda value, cfg: value is None or Path(value).is_file(), "must be an existing MJCF file"),
     ("run.name", lambda value, cfg: value is None or (Path(value).name == value and value not in ("", ".", "..")),
      "must be a folder name inside run.root (no / or ..), or null for one made from the config"),

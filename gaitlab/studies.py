@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any, Optional
 
 import yaml
 
 from gaitlab import config as config_module
-from gaitlab.config import override_key
+from gaitlab.config import override_key, studies_dir
 from gaitlab.errors import ConfigError
 from gaitlab.schema import Config
 
@@ -78,11 +77,6 @@ class Request:
     resume: Optional[Path] = None  # resume=DIR: an existing study folder
     root: Optional[Path] = None  # run.root=DIR: where the study folder goes (default: the config's)
     reuse: tuple[Path, ...] = ()  # reuse=RUN (repeatable): finished runs to import as the jobs they equal
-
-
-def studies_dir() -> Path:
-    """The folder holding one subfolder of study files per kind (ships as gaitlab.sweeps)."""
-    return Path(str(resources.files("gaitlab.sweeps")))
 
 
 def available_studies() -> list[str]:

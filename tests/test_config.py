@@ -96,6 +96,9 @@ def test_fields_are_overridable_and_typed():
     ("robot.mjcf=/no/such/cassie.xml", "robot.mjcf=/no/such/cassie.xml: must be an existing MJCF file"),
     ("sim.timestep=0.0007", "sim.control_period=0.03: must be a whole number"),
     ("nonsense", "overrides look like key=value"),
+    ("ablation=normalization", "ablation=normalization: unknown option; ablation has: no_imitation, none, unnormalized "
+                               "(ablation=normalization is a study: gaitlab sweep ablation=normalization)"),
+    ("dynamics.friction=0.5", "dynamics.friction: must be a list, written [a, b, ...]"),
 ])
 def test_bad_input_is_one_line_naming_the_key(override, fragment):
     with pytest.raises(ConfigError) as error:
@@ -119,6 +122,9 @@ def test_loading_a_corrupt_config_is_one_line(tmp_path):
     save(compose([]), path)
     path.write_text(path.read_text().replace("  name: paper\n", "", 1))  # torn: a key missing
     with pytest.raises(ConfigError, match=r"config.yaml: style.name: .*missing"):
+        load(path)
+    path.write_text("")  # emptied
+    with pytest.raises(ConfigError, match="config.yaml: empty; not a gaitlab config"):
         load(path)
     save(compose([]), path)
     with pytest.raises(ConfigError, match=r"^style.period=0.0: must be > 0"):  # an override's fault is the override's

@@ -112,6 +112,10 @@ def test_the_policy_sees_the_joints_through_offset_encoders():
 def test_a_push_needs_one_kind_of_push_in_one_line():
     with pytest.raises(ConfigError, match="dynamics.push_interval=.*needs one of dynamics.push_velocity"):
         compose([*RANDOMIZED, "dynamics.push_velocity=null"])
+    with pytest.raises(ConfigError, match=r"dynamics.push_force=\[10.0, 20.0\]: held forces and dynamics.push_velocity"):
+        compose([*RANDOMIZED, "dynamics.push_force=[10,20]", "dynamics.push_velocity=[0.5,1.0]"])
+    held = compose([*RANDOMIZED, "dynamics.push_force=[10,20]"]).dynamics  # instead of the kicks
+    assert held.push_force == [10.0, 20.0] and held.push_velocity is None
 
 
 def test_a_randomized_vec_env_on_threads_equals_it_stepped_one_by_one():

@@ -37,7 +37,7 @@ def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     assert steps.contact_left.dtype == bool and (steps[["command_vx", "command_vy"]] == [0.6, 0.0]).all().all()
     assert steps.pelvis_z.between(0.6, 1.2).all()
     written = json.loads((folder / "metrics.json").read_text())
-    assert list(written) == ["episodes", "mean", "model", "overrides", "gaitlab"]
+    assert list(written) == ["episodes", "mean", "model", "overrides", "dynamics", "gaitlab"]
     assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])[:-1]
     assert written["episodes"][1]["asked"] == {"style_clearance": 0.12, "style_double_support_ratio": 0.2,
                                                "style_period": 0.84, "command_vx": 0.6, "command_vy": 0.0}
@@ -111,7 +111,7 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval / "task.episode_steps=4")
     assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
     assert f"evaluated {tiny_run / 'model.zip'} (2048 samples, sha256 " in result.stderr
-    assert "in 1 episode, with task.episode_steps=4" in result.stderr and "replacing" not in result.stderr
+    assert "in 1 episode on dynamics=nominal, with task.episode_steps=4" in result.stderr and "replacing" not in result.stderr
     again = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
     assert f"replacing the evaluation in {RunPaths(tiny_run).eval / 'task.episode_steps=4'}" in again.stderr
 

@@ -76,6 +76,25 @@ def test_a_reduced_protocol_on_the_shipped_policy_survives_no_kick_and_falls_fro
     assert summary["walks"] == {"friction": {"1": True}, "noise": {"0": True}}  # the nominal model, walking
     assert json.loads((tmp_path / robustness.ROBUSTNESS_JSON).read_text())["kick_survival"] == {"0": 1.0, "4": 0.0}
     assert (tmp_path / "robustness.png").stat().st_size > 0
+    assert summary["model"]["timesteps"] > 0 and summary["dynamics"] == "nominal"  # what was tested, on what
+    lines = robustness.summary_lines(summary)
+    assert lines[0] == "kicks survived   0 m/s 1 of 1, 4 m/s 0 of 1"
+    assert lines[2].split()[-1] == "none" and lines[-1] == "walks at x legged_gym's sensor noise: 0 yes"
+
+
+def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynamics(tmp_path):
+    from gaitlab import config
+    from gaitlab.evaluate import evaluate
+
+    run = tmp_path / "randomized-run"  # the shipped policy, as if trained with dynamics=randomized
+    run.mkdir()
+    (run / "model.zip").write_bytes((PAPER_FORWARD / "model.zip").read_bytes())
+    config.save(config.load(PAPER_FORWARD / "config.yaml", ["dynamics=randomized"], allow_groups=True),
+                run / "config.yaml")
+    short = ["task.episode_steps=20"]
+    assert evaluate(run, 1, short, out=tmp_path / "a")["dynamics"] == "nominal"
+    assert evaluate(run, 1, [*short, "dynamics=randomized"], out=tmp_path / "b")["dynamics"] == "randomized"
+    assert config.on_nominal_model(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "dynamics.friction=[0.3,0.3]"]
 
 
 def test_the_plot_summary_compares_runs_by_their_robustness_and_leaves_it_blank_without():
