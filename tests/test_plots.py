@@ -181,7 +181,10 @@ def test_labels_name_the_group_option_or_the_key_that_differs():
 
 
 def test_titles_follow_the_paper_figure_of_the_comparison():
-    assert "Fig. 11" in plots.learning_title(_configs(["ablation=none"], ["ablation=unnormalized"]))
+    assert plots.learning_title(_configs(["ablation=none"], ["ablation=unnormalized"])) == \
+        "Learning curves for ablation studies of normalization (Fig. 11)"
+    assert "studies of imitation and normalization" in plots.learning_title(
+        _configs(["ablation=none"], ["ablation=no_imitation"], ["ablation=unnormalized"]))
     assert "Fig. 4" in plots.learning_title(_configs(["command=forward"], ["command=lateral"]))
     assert "Fig. 9" in plots.foot_heights_title(_configs([], ["style=double_support_0.3"]))
     assert "Fig. 10" in plots.foot_heights_title(_configs([], ["style=period_0.72"]))

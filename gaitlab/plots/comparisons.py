@@ -90,7 +90,9 @@ def learning_title(configs: Sequence[Config]) -> str:
     """The paper's title for learning curves that compare these configs."""
     varying = _varying_keys([config_module.experiment(cfg, seed=False) for cfg in configs])
     if any(key.startswith("ablation.") for key in varying):
-        return "Learning curves for ablation studies of imitation and normalization (Fig. 11)"
+        studied = [what for name, what in (("no_imitation", "imitation"), ("unnormalized", "normalization"))
+                   if any(cfg.ablation.name == name for cfg in configs)]
+        return f"Learning curves for ablation studies of {' and '.join(studied) or 'the reward'} (Fig. 11)"
     if any(key.startswith("command.") for key in varying):
         return "Learning curves for different velocity commands (Fig. 4)"
     return "Learning curves (Fig. 4)"
