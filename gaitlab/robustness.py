@@ -92,7 +92,9 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / ROBUSTNESS_CSV, table.to_csv(index=False))
     write_atomic(folder / ROBUSTNESS_JSON, metrics.to_json(result))
-    save_figure(figure(table, protocol), folder / ROBUSTNESS_FIGURE)
+    model = result["model"]
+    title = f"{paths.root.name}: {Path(model['path']).name} at {model['timesteps']:,} samples, on the nominal model"
+    save_figure(figure(table, protocol, title), folder / ROBUSTNESS_FIGURE)
     return result
 
 
@@ -267,9 +269,9 @@ def summary_lines(summary: dict[str, Any]) -> list[str]:
     return lines
 
 
-def figure(table: pd.DataFrame, protocol: Protocol):
+def figure(table: pd.DataFrame, protocol: Protocol, title: str = ""):
     """(a) the share of kicks survived (over the phases) by direction and size; (b) the largest force
-    survived at every phase, by direction."""
+    survived at every phase, by direction; `title` above both (the policy tested)."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(10, 4), layout="constrained")
@@ -284,6 +286,8 @@ def figure(table: pd.DataFrame, protocol: Protocol):
     summary = summarize(table, protocol)["by_direction"]
     angles = sorted(summary, key=float)
     bars.bar([float(a) for a in angles], [summary[a].get("force", 0.0) for a in angles], width=30)
-    bars.set(xlabel="push direction (deg)", ylabel="largest force survived (N, 0.2 s)", xticks=[float(a) for a in angles],
+    bars.set(xlabel="push direction (deg from the walking direction)", ylabel="largest force survived (N, 0.2 s)", xticks=[float(a) for a in angles],
              title="(b) held pelvis force survived at every phase")
+    if title:
+        fig.suptitle(title)
     return fig
