@@ -364,6 +364,7 @@ def sweep(
             print(sweeping.dry_run(args, options, samples_per_second))
             return
         folder = sweeping.run_study(args, options)
+        print(sweeping.jobs_text(folder), file=sys.stderr)
     print(folder)
 
 

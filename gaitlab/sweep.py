@@ -197,7 +197,17 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
             f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
     lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}" if samples else
                  "cost: nothing to train (every job is reused or already trained)")
+    root = study_plan.request.root or Path(study_plan.configs[jobs[0].name].run.root)
+    lines.append(f"folder: {folder}" if folder else f"folder: {root / f'{study.kind}-{study.name}-<date-time>'}")
     return "\n".join(lines)
+
+
+def jobs_text(folder: Path) -> str:
+    """A finished study's jobs.csv in a few columns, for the terminal."""
+    table = read_csv(Path(folder) / JOBS_FILE)
+    shown = table[["run", "state", "samples", "survival_steps", "wall_s"]].rename(
+        columns={"survival_steps": "mean survival (last episodes)"})
+    return shown.to_string(index=False, float_format=lambda value: f"{value:.1f}")
 
 
 def _at_robot_size(cfg) -> str:

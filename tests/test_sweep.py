@@ -133,6 +133,7 @@ def test_dry_run_lists_the_jobs_and_the_cost_with_its_rate(tmp_path):
     text = sweep.dry_run(["ablation=normalization", "train.total_timesteps=4096", "seeds=2"])
     assert all(name in text for name in RUN_NAMES)
     assert "ablation=unnormalized train.total_timesteps=4096 train.seed=1" in text
+    assert text.endswith("folder: runs/ablation-normalization-<date-time>")
     rate = sweep.MEASURED_SAMPLES_PER_SECOND[("fast", "stable")]  # the defaults
     assert (f"cost: 16,384 samples, under a machine-minute at sim=fast ppo=stable: {rate:g} samples/s, gaitlab "
             "bench's training rate") in text and "ppo=paper" not in text  # the rate its jobs train at, alone
@@ -269,6 +270,8 @@ def test_cli_forwards_arguments_and_options_to_one_library_call(monkeypatch, tmp
 
     def fake_run_study(args, options):
         received.update(args=args, options=options)
+        (tmp_path / "jobs.csv").write_text("run,variant,seed,state,samples,survival_steps,imitation_nominal,"
+                                           "performance,wall_s,error\nnone-seed0,none,0,completed,4096,22.6,0.3,0.3,4.3,\n")
         return tmp_path
 
     monkeypatch.setattr(sweep, "run_study", fake_run_study)
@@ -276,6 +279,7 @@ def test_cli_forwards_arguments_and_options_to_one_library_call(monkeypatch, tmp
                                       "--threads-per-job", "2"])
     assert result.exit_code == 0, result.output
     assert result.stdout.strip() == str(tmp_path)
+    assert result.stderr.split()[-5:] == ["none-seed0", "completed", "4096", "22.6", "4.3"]  # jobs.csv, then the folder
     assert received == {"args": ["ablation=normalization", "seeds=2"],
                         "options": LaunchOptions("parallel", threads_per_job=2)}
 
