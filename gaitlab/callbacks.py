@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import signal
@@ -24,7 +23,7 @@ from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 # KLAdaptiveRate also for the checkpoints that pickled it as gaitlab.callbacks.KLAdaptiveRate (gaitlab.schedules).
 from gaitlab.schedules import KLAdaptiveRate  # noqa: F401
-from gaitlab.schema import Config, DynamicsConfig, StyleConfig
+from gaitlab.schema import Config, StyleConfig
 
 
 class Clock:
@@ -237,7 +236,9 @@ class PeriodicEvaluation(BaseCallback):
         started = time.monotonic()
         if self._env is None:
             # on the nominal model: a randomized run is judged, and best/ chosen, as it will be deployed
-            self._env = gaitlab.make_env(dataclasses.replace(self.cfg, dynamics=DynamicsConfig()))
+            nominal = config_module.on_nominal_model([])
+            self._env = gaitlab.make_env(config_module.from_container(config_module.to_container(self.cfg), nominal,
+                                                                      allow_groups=True))
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)
         result = metrics.summarize(steps)
         walked = criteria.walks(result, self.cfg.task.episode_steps)

@@ -130,7 +130,7 @@ def _print_final_evaluation(run) -> None:
     metrics = json.loads(path.read_text()) if path.is_file() else {}
     if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
         print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')} on dynamics="
-              f"{metrics.get('dynamics', 'nominal')} ({path}):\n"
+              f"{metrics['dynamics']} ({path}):\n"
               f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
 
 
@@ -196,10 +196,10 @@ def evaluate_run(
 
             summary = robustness_module.report(run, out=out, checkpoint=checkpoint)
             model = summary["model"]
-            print(f"tested {model['path']} ({model['timesteps']} samples) on dynamics=nominal", file=sys.stderr)
+            print(f"tested {model['path']} ({model['timesteps']} samples) on dynamics={summary['dynamics']}", file=sys.stderr)
             for line in robustness_module.summary_lines(summary):
                 print(line, file=sys.stderr)
-            print(out if out is not None else RunPaths(run).eval)
+            print(summary["folder"])
             return
         if grid or off_grid:
             if grid and off_grid:

@@ -91,10 +91,15 @@ def evaluate(
 
 
 def results_folder(paths: RunPaths, overrides: Sequence[str], checkpoint: Path | str | None, model: Path) -> Path:
-    """Where `evaluate` writes without `out`: RUN/eval, or RUN/eval/best where the run's own policy came
-    from best/ (a finished run that keeps no model.zip: the final policy's evaluation stays), and under
-    it a folder per set of overrides."""
-    base = paths.eval / "best" if checkpoint is None and Path(model) == paths.best_model else paths.eval
+    """Where `evaluate` writes without `out`: RUN/eval; RUN/eval/best where the run's own policy came
+    from best/ (a finished run that keeps no model.zip: the final policy's evaluation stays); RUN/eval/
+    <name> for a `checkpoint` (step_N, or best for a best/model.zip), so that it never replaces the
+    run's own; and under it a folder per set of overrides."""
+    if checkpoint is not None:
+        name = Path(checkpoint).stem if Path(checkpoint).stem != "model" else Path(checkpoint).parent.name
+        base = paths.eval / name
+    else:
+        base = paths.eval / "best" if Path(model) == paths.best_model else paths.eval
     return base / overrides_folder(overrides) if overrides else base
 
 

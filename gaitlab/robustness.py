@@ -33,7 +33,7 @@ from gaitlab import criteria, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.envs.dynamics import noise_amplitudes
 from gaitlab.envs.robot import build_model
-from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, provenance, step_record
+from gaitlab.evaluate import STEP_COLUMNS, one_torch_thread, provenance, results_folder, step_record
 from gaitlab.figures import save_figure
 from gaitlab.progress import Progress
 from gaitlab.runs import EVAL_ROBUSTNESS, open_run, write_atomic
@@ -42,6 +42,10 @@ from gaitlab.schema import Config, ranged
 
 ROBUSTNESS_CSV, ROBUSTNESS_JSON, ROBUSTNESS_FIGURE = f"{EVAL_ROBUSTNESS}.csv", f"{EVAL_ROBUSTNESS}.json", EVAL_ROBUSTNESS
 COLUMNS = ["test", "value", "direction_deg", "phase", "survived", "walks", "velocity_error"]
+
+
+# The nominal model (a randomized run's too), where only falls end an episode.
+PROTOCOL_OVERRIDES = ["dynamics=nominal", "task.tracking_radius=1000.0"]
 
 
 @dataclass(frozen=True)
@@ -67,10 +71,10 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
            show_progress: bool = True, checkpoint: Path | str | None = None) -> dict[str, Any]:
     """Runs `protocol` on a run's policy (or on `checkpoint`, a model file, with the run's config);
     writes robustness.csv (one row per trial), robustness.json (`summarize`, and the model it tested)
-    and robustness.png/pdf (`figure`) into `out` (default RUN/eval) and returns the summary."""
+    and robustness.png/pdf (`figure`) into `out` (default RUN/eval; for a checkpoint RUN/eval/<its
+    name>, as `gaitlab eval`) and returns the summary with the "folder" it wrote."""
     paths = open_run(run)
-    # The nominal model (a randomized run's too), where only falls end an episode.
-    cfg = config_module.load(paths.config, ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
+    cfg = config_module.load(paths.config, PROTOCOL_OVERRIDES, allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)
     if ranged(cfg.style) or ranged(cfg.command):
@@ -87,15 +91,15 @@ def report(run: Path | str, protocol: Protocol = Protocol(), out: Path | str | N
     if progress:
         progress.close()
     table = pd.DataFrame(rows, columns=COLUMNS)
-    result = {**summarize(table, protocol), **provenance(source, [], cfg.dynamics.name)}
-    folder = Path(out) if out is not None else paths.eval
+    result = {**summarize(table, protocol), **provenance(source, PROTOCOL_OVERRIDES, cfg.dynamics.name)}
+    folder = Path(out) if out is not None else results_folder(paths, [], checkpoint, source.path) if checkpoint else paths.eval
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / ROBUSTNESS_CSV, table.to_csv(index=False))
     write_atomic(folder / ROBUSTNESS_JSON, metrics.to_json(result))
-    model = result["model"]
-    title = f"{paths.root.name}: {Path(model['path']).name} at {model['timesteps']:,} samples, on the nominal model"
+    samples = f" at {source.timesteps:,} samples" if source.timesteps is not None else ""
+    title = f"{paths.root.name}: {source.path.name}{samples}, on the nominal model"
     save_figure(figure(table, protocol, title), folder / ROBUSTNESS_FIGURE)
-    return result
+    return {**result, "folder": str(folder)}  # where it went, for the caller
 
 
 Job = Callable[[BasePolicy], list[dict[str, Any]]]

@@ -197,14 +197,13 @@ def dry_run(args: list[str] | tuple[str, ...], options: LaunchOptions = LaunchOp
             f"about {seconds / 60:.0f} machine-minutes" if seconds >= 60 else "under a machine-minute")
     lines.append(f"cost: {samples:,} samples, {cost} at {_rate_text(samples_per_second, rates)}" if samples else
                  "cost: nothing to train (every job is reused or already trained)")
-    root = study_plan.request.root or Path(study_plan.configs[jobs[0].name].run.root)
-    lines.append(f"folder: {folder}" if folder else f"folder: {root / f'{study.kind}-{study.name}-<date-time>'}")
+    lines.append(f"folder: {folder or _new_folder(study_plan, '<date-time>')}")
     return "\n".join(lines)
 
 
 def jobs_text(folder: Path) -> str:
     """A finished study's jobs.csv in a few columns, for the terminal."""
-    table = read_csv(Path(folder) / JOBS_FILE)
+    table = read_csv(Path(folder) / JOBS_FILE).astype({"samples": "Int64"})
     shown = table[["run", "state", "samples", "survival_steps", "wall_s"]].rename(
         columns={"survival_steps": "mean survival (last episodes)"})
     return shown.to_string(index=False, float_format=lambda value: f"{value:.1f}")
@@ -251,8 +250,7 @@ def _study_folder(study_plan: Plan) -> Path:
     request, study, jobs = study_plan.request, study_plan.study, study_plan.jobs
     if request.resume is not None:
         return request.resume
-    root = request.root or Path(study_plan.configs[jobs[0].name].run.root)
-    folder = root / f"{study.kind}-{study.name}-{datetime.now():%Y%m%d-%H%M%S}"
+    folder = _new_folder(study_plan, f"{datetime.now():%Y%m%d-%H%M%S}")
     try:
         folder.mkdir(parents=True)
     except FileExistsError:
@@ -261,6 +259,12 @@ def _study_folder(study_plan: Plan) -> Path:
                "overrides": list(request.overrides), "jobs": [job.as_dict() for job in jobs]}
     write_atomic(folder / STUDY_FILE, yaml.safe_dump(content, sort_keys=False))
     return folder
+
+
+def _new_folder(study_plan: Plan, stamp: str) -> Path:
+    """A new study's folder: run.root (the command's, else the jobs' config's) / KIND-NAME-<stamp>."""
+    root = study_plan.request.root or Path(study_plan.configs[study_plan.jobs[0].name].run.root)
+    return root / f"{study_plan.study.kind}-{study_plan.study.name}-{stamp}"
 
 
 def _check_same_jobs(folder: Path, jobs: list[Job]) -> None:

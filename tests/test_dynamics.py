@@ -81,24 +81,23 @@ def test_after_a_push_the_commanded_path_follows_the_pelvis_then_goes_on_from_th
     env = SineGaitEnv(compose([*pushed, "dynamics.push_recovery=0.15"]))
     env.reset(seed=0)
     zero = np.zeros(env.action_space.shape)
-    while env.time < 0.6 - 1e-9:  # before the push: the path is the command from the start (eq. 9)
-        env.step(zero)
-        np.testing.assert_allclose(env._path(), env.command * env.time)
+
+    def target() -> np.ndarray:  # eq. 9's commanded path, as the termination judges it
+        return env.step(zero)[4]["target_pos"][:2]
+
+    while env.time < 0.6 - 1e-9:  # before the push: the command integrated from the start
+        np.testing.assert_allclose(target(), env.command * env.time)
     for _ in range(4):  # the push comes at the step from 0.6 s; its recovery ends at 0.75 s
-        env.step(zero)
-        np.testing.assert_array_equal(env._path(), env.pelvis_position()[:2])
+        np.testing.assert_array_equal(target(), env.pelvis_position()[:2])
     left_at, where = env.time, env.pelvis_position()[:2].copy()
     for _ in range(3):
-        env.step(zero)
-        np.testing.assert_allclose(env._path(), where + env.command * (env.time - left_at))
+        np.testing.assert_allclose(target(), where + env.command * (env.time - left_at))
     assert np.linalg.norm(where - env.command * left_at) > 0.01  # the push moved the path
-    unmoved = SineGaitEnv(compose(pushed))  # the nominal model's path, also with pushes, unless asked
-    assert unmoved.config.dynamics.push_recovery == 1.0 and compose([]).dynamics.push_recovery is None
-    moved_never = SineGaitEnv(compose([*pushed, "dynamics.push_recovery=null"]))
-    moved_never.reset(seed=0)
+    never = SineGaitEnv(compose([*pushed, "dynamics.push_recovery=null"]))  # as runs saved before the key
+    never.reset(seed=0)
     for _ in range(30):
-        moved_never.step(zero)
-    np.testing.assert_allclose(moved_never._path(), moved_never.command * moved_never.time)
+        np.testing.assert_allclose(never.step(zero)[4]["target_pos"][:2], never.command * never.time)
+    assert compose([]).dynamics.push_recovery is None
 
 
 def test_the_policy_sees_the_joints_through_offset_encoders():

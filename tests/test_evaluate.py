@@ -19,6 +19,8 @@ from gaitlab.runs import checkpoints
 from gaitlab.train import train
 from tests.helpers import TINY
 
+SHIPPED = Path(__file__).resolve().parents[1] / "assets" / "policies" / "paper-forward"
+
 
 def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     result = evaluate(tiny_run, episodes=2, overrides=["task.episode_steps=15"])
@@ -165,3 +167,17 @@ def test_keys_left_to_be_drawn_are_named():
     [line] = untrained_values(trained, evaluated)
     assert line.startswith("style.double_support_ratio, style.period, command.vx, command.vy: drawn per episode")
     assert untrained_values(compose([]), compose([])) == []
+
+
+def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynamics(tmp_path):
+    from gaitlab import config
+
+    run = tmp_path / "randomized-run"  # the shipped policy, as if trained with dynamics=randomized
+    run.mkdir()
+    (run / "model.zip").write_bytes((SHIPPED / "model.zip").read_bytes())
+    config.save(config.load(SHIPPED / "config.yaml", ["dynamics=randomized"], allow_groups=True),
+                run / "config.yaml")
+    short = ["task.episode_steps=20"]
+    assert evaluate(run, 1, short, out=tmp_path / "a")["dynamics"] == "nominal"
+    assert evaluate(run, 1, [*short, "dynamics=randomized"], out=tmp_path / "b")["dynamics"] == "randomized"
+    assert config.on_nominal_model(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "dynamics.friction=[0.3,0.3]"]

@@ -82,19 +82,18 @@ def test_a_reduced_protocol_on_the_shipped_policy_survives_no_kick_and_falls_fro
     assert lines[2].split()[-1] == "none" and lines[-1] == "walks at x legged_gym's sensor noise: 0 yes"
 
 
-def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynamics(tmp_path):
-    from gaitlab import config
-    from gaitlab.evaluate import evaluate
-
-    run = tmp_path / "randomized-run"  # the shipped policy, as if trained with dynamics=randomized
-    run.mkdir()
-    (run / "model.zip").write_bytes((PAPER_FORWARD / "model.zip").read_bytes())
-    config.save(config.load(PAPER_FORWARD / "config.yaml", ["dynamics=randomized"], allow_groups=True),
-                run / "config.yaml")
-    short = ["task.episode_steps=20"]
-    assert evaluate(run, 1, short, out=tmp_path / "a")["dynamics"] == "nominal"
-    assert evaluate(run, 1, [*short, "dynamics=randomized"], out=tmp_path / "b")["dynamics"] == "randomized"
-    assert config.on_nominal_model(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "dynamics.friction=[0.3,0.3]"]
+def test_a_checkpoints_report_goes_beside_the_runs_own_and_says_what_it_tested(tmp_path):
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    (run / "config.yaml").write_text((PAPER_FORWARD / "config.yaml").read_text())
+    checkpoint = run / "checkpoints" / "step_000004194304.zip"
+    checkpoint.write_bytes((PAPER_FORWARD / "model.zip").read_bytes())
+    protocol = robustness.Protocol(kick_sizes=(0.0,), directions=1, phases=(0.0,), force_step=400.0, force_limit=400.0,
+                                   frictions=(), mass_scales=(), latencies=(), noise_levels=())
+    summary = robustness.report(run, protocol, show_progress=False, checkpoint=checkpoint)
+    assert summary["folder"] == str(run / "eval" / "step_000004194304") and not (run / "eval" / "robustness.json").exists()
+    written = json.loads((run / "eval" / "step_000004194304" / robustness.ROBUSTNESS_JSON).read_text())
+    assert written["model"]["path"] == str(checkpoint) and written["overrides"] == robustness.PROTOCOL_OVERRIDES
 
 
 def test_the_plot_summary_compares_runs_by_their_robustness_and_leaves_it_blank_without():

@@ -15,5 +15,5 @@ push_velocity: [0.1, 2.0]   # m/s added to the pelvis, Playground joystick.py l.
 push_force: null            # N: a held force instead of a kick (apex's test); null: kicks
 push_duration: 0.2          # s
 push_recovery: 1.0          # s after each push that the commanded path (eq. 9) follows the pelvis, then goes on from
-                            # there: a kick moved the robot, and walking back is not asked (a kick the robot recovers
-                            # from is recovered within 0.7 s, docs/robustness.md); null: the path goes on regardless
+                            # there: a kick moved the robot, and walking back is not asked (what a kick does to the
+                            # path happens within about a second, docs/robustness.md); null: the path goes on regardless

@@ -17,7 +17,7 @@ import numpy as np
 
 from gaitlab import config, policies
 from gaitlab.envs.biped import SineGaitEnv
-from gaitlab.robustness import kick
+from gaitlab.robustness import PROTOCOL_OVERRIDES, kick
 
 SETTLE, WATCH, BACK = 4.0, 4.0, 0.1  # s, s, m/s
 
@@ -54,7 +54,7 @@ def back_after(rows: np.ndarray, command: np.ndarray, period: float) -> float | 
 
 
 def main(run: str, size: float) -> None:
-    cfg = config.load(f"{run}/config.yaml", ["dynamics=nominal", "task.tracking_radius=1000.0"], allow_groups=True)
+    cfg = config.load(f"{run}/config.yaml", PROTOCOL_OVERRIDES, allow_groups=True)
     policy, source = policies.load(run, cfg.train.device)
     print(f"{source.path}: kicks of {size} m/s after {SETTLE:.0f} s of walking")
     env = SineGaitEnv(cfg)

@@ -248,7 +248,7 @@ class SineGaitEnv(gym.Env):
             mujoco.mj_step(self.model, self.data, nstep=self.substeps - late)
         mujoco.mj_kinematics(self.model, self.data)  # body poses of the state after the last substep
         self._steps += 1
-        if self._randomizer and self._randomizer.recovering(self._episode_dynamics, self.time):
+        if self._randomizer and self._episode_dynamics.recovering(self.time):
             self._path_anchor = (self.time, self.pelvis_position()[:2].copy())
 
     def render(self):

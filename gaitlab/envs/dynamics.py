@@ -53,6 +53,11 @@ class Episode:
     push_left: float = 0.0  # s that the current push force is still held
     recovery_until: float = -math.inf  # s: until then the commanded path restarts from the pelvis
 
+    def recovering(self, now: float) -> bool:
+        """Whether a push's recovery is still on: the commanded path (eq. 9) then follows the pelvis, so
+        that the tracking termination judges the walking after a push, not how far the push moved it."""
+        return now < self.recovery_until - 1e-9
+
 
 class Randomizer:
     """Draws an episode's dynamics into an env's own model; keeps the nominal values to draw from."""
@@ -123,9 +128,3 @@ class Randomizer:
         if d.push_recovery is not None:
             episode.recovery_until = now + d.push_recovery
         episode.next_push = self.next_push(now, rng)
-
-    @staticmethod
-    def recovering(episode: Episode, now: float) -> bool:
-        """Whether a push's recovery is still on: the commanded path (eq. 9) then follows the pelvis, so
-        that the tracking termination judges the walking after a push, not how far the push moved it."""
-        return now < episode.recovery_until - 1e-9
