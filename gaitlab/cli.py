@@ -129,8 +129,8 @@ def _print_final_evaluation(run) -> None:
     path = run.eval / "metrics.json"
     metrics = json.loads(path.read_text()) if path.is_file() else {}
     if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
-        print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')} on dynamics="
-              f"{metrics['dynamics']} ({path}):\n"
+        on = f" on dynamics={metrics['dynamics']}" if "dynamics" in metrics else ""  # older metrics.json: unnamed
+        print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')}{on} ({path}):\n"
               f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
 
 
