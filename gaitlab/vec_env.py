@@ -1,9 +1,10 @@
 """An SB3 VecEnv that steps its envs' MjData in a thread pool.
 
-`mj_step` releases the GIL, so threads step the physics of several envs at once; termination,
-reward and observation then follow for all envs in one numpy pass (`finish_steps`). Each thread
-owns a fixed, contiguous slice of envs, and no env's result depends on another's, so for a given
-seed the results equal stepping the envs one by one.
+Each thread owns a fixed, contiguous slice of envs: it steps their physics (`mj_step` releases the
+GIL), then computes their termination, reward and observation in one numpy pass (`finish_steps`)
+and resets the ones that ended, so one thread's Python runs while another's physics does. No
+env's result depends on another's, so for a given seed the results equal stepping the envs one by
+one.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ class ThreadedVecEnv(VecEnv):
         super().__init__(len(self.envs), self.envs[0].observation_space, self.envs[0].action_space)
         self.threads = max(1, min(threads or default_threads(), self.num_envs))
         bounds = np.linspace(0, self.num_envs, self.threads + 1).round().astype(int)
-        self._slices = [range(start, stop) for start, stop in zip(bounds[:-1], bounds[1:])]
+        self._slices = [slice(start, stop) for start, stop in zip(bounds[:-1], bounds[1:])]
         self._pool = ThreadPoolExecutor(self.threads, thread_name_prefix="gaitlab-physics") if self.threads > 1 else None
         self._obs = np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
         self._rewards = np.zeros(self.num_envs, dtype=np.float32)
@@ -60,18 +61,10 @@ class ThreadedVecEnv(VecEnv):
 
     def step_wait(self):
         if self._pool is None:
-            self._advance(range(self.num_envs))
+            infos = self._step_slice(slice(0, self.num_envs))
         else:
-            for future in [self._pool.submit(self._advance, part) for part in self._slices]:
-                future.result()
-        rewards, terminated, truncated, infos = finish_steps(self.envs, self._obs)
-        self._rewards[:] = rewards
-        self._dones[:] = terminated | truncated
-        for i in np.flatnonzero(self._dones):
-            infos[i]["terminal_observation"] = self._obs[i].copy()
-            self.reset_infos[i] = self.envs[i].reset_into(self._obs[i])
-        for info, end in zip(infos, truncated & ~terminated):
-            info["TimeLimit.truncated"] = bool(end)
+            parts = [self._pool.submit(self._step_slice, part) for part in self._slices]
+            infos = [info for part in parts for info in part.result()]
         self._infos = infos
         # SB3 keeps the previous observation while the next is written, so hand out a copy.
         return self._obs.copy(), self._rewards.copy(), self._dones.copy(), list(self._infos)
@@ -100,7 +93,18 @@ class ThreadedVecEnv(VecEnv):
 
     # --- the hot path ---------------------------------------------------------------------------
 
-    def _advance(self, indices: range) -> None:
-        """The physics of one slice of envs (`mj_step` releases the GIL, so slices run in parallel)."""
-        for i in indices:
-            self.envs[i].advance(self._actions[i])
+    def _step_slice(self, part: slice) -> list[dict[str, Any]]:
+        """One control step of a slice of envs, with auto-reset; fills that slice of the step's arrays."""
+        envs, obs = self.envs[part], self._obs[part]
+        for env, action in zip(envs, self._actions[part]):
+            env.advance(action)
+        rewards, terminated, truncated, infos = finish_steps(envs, obs)
+        self._rewards[part] = rewards
+        dones = self._dones[part]
+        dones[:] = terminated | truncated
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = obs[i].copy()
+            self.reset_infos[part.start + i] = envs[i].reset_into(obs[i])
+        for info, end in zip(infos, truncated & ~terminated):
+            info["TimeLimit.truncated"] = bool(end)
+        return infos

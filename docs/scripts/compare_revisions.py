@@ -1,11 +1,12 @@
 """Training throughput of two gaitlab revisions, measured side by side on one machine.
 
-    python docs/scripts/compare_revisions.py REV [--rounds 5] [--seconds 20] [KEY=VALUE ...]
+    python docs/scripts/compare_revisions.py REV [--rounds 5] [--seconds 20] [--threads 1] [KEY=VALUE ...]
 
 REV (a commit, a branch, HEAD~1) is checked out into a temporary git worktree; each round runs one
 measurement per revision in a fresh process that imports that revision's code, alternating
-revisions, so that a machine that gets busier or quieter affects both alike. Two stages, each on
-one core (train.threads=1, one torch thread), 16 envs at the default config plus the overrides:
+revisions, so that a machine that gets busier or quieter affects both alike. Two stages, each with
+`--threads` physics threads (train.threads; default 1, one core) and one torch thread, 16 envs at
+the default config plus the overrides:
 
 - `vec_env`: samples/s of the vector env alone, stepping with the actions of the shipped
   assets/policies/paper-forward (a walking gait; the policy's forward pass is not timed);
@@ -34,8 +35,8 @@ torch.set_flush_denormal(True)
 import gaitlab
 from gaitlab.config import compose
 from gaitlab.train import build_ppo
-stage, seconds, overrides = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
-cfg = compose([*overrides, "train.threads=1", "train.torch_threads=1"])
+stage, seconds, threads, overrides = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4:]
+cfg = compose([*overrides, f"train.threads={threads}", "train.torch_threads=1"])
 venv = gaitlab.make_vec_env(cfg)
 if stage == "vec_env":
     policy = gaitlab.load_policy(POLICY)
@@ -61,9 +62,9 @@ print(json.dumps({"rate": rate}))
 """
 
 
-def measure(source: Path, stage: str, seconds: float, overrides: list[str]) -> float:
+def measure(source: Path, stage: str, seconds: float, threads: int, overrides: list[str]) -> float:
     code = MEASURE.replace("POLICY", repr(str(ROOT / "assets" / "policies" / "paper-forward")))
-    done = subprocess.run([sys.executable, "-c", code, stage, str(seconds), *overrides], cwd=source,
+    done = subprocess.run([sys.executable, "-c", code, stage, str(seconds), str(threads), *overrides], cwd=source,
                           env={**_environment(), "PYTHONPATH": str(source)}, capture_output=True, text=True)
     if done.returncode:
         raise SystemExit(f"{source}: {stage} failed: {done.stderr.strip().splitlines()[-1]}")
@@ -81,6 +82,7 @@ def main() -> None:
     parser.add_argument("rev", help="the revision to compare with, e.g. HEAD~1")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--seconds", type=float, default=20.0, help="seconds per stage and measurement")
+    parser.add_argument("--threads", type=int, default=1, help="physics threads (train.threads) per measurement")
     parser.add_argument("overrides", nargs="*", help="config overrides for both, e.g. sim=paper")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
@@ -97,11 +99,11 @@ def main() -> None:
             for round_number in range(args.rounds):
                 for stage in ("vec_env", "training"):
                     for name, source in sources.items():
-                        rates[name, stage].append(measure(source, stage, args.seconds, args.overrides))
+                        rates[name, stage].append(measure(source, stage, args.seconds, args.threads, args.overrides))
                 print(f"round {round_number + 1}/{args.rounds} done", file=sys.stderr, flush=True)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(other)], cwd=ROOT, capture_output=True)
-    print(f"{'stage':10s} {args.rev:>14s} {'this tree':>14s} {'ratio':>7s}  (samples/s, median of {args.rounds} rounds)")
+    print(f"{'stage':10s} {args.rev:>14s} {'this tree':>14s} {'ratio':>7s}  (samples/s, median of {args.rounds} rounds, {args.threads} physics thread(s))")
     for stage in ("vec_env", "training"):
         before, after = (statistics.median(rates[name, stage]) for name in sources)
         print(f"{stage:10s} {before:14.0f} {after:14.0f} {after / before:7.2f}")
