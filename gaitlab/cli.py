@@ -18,7 +18,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     rich_markup_mode=None,
-    help="Learn bipedal gaits with custom styles from sine-wave references (Cassie, MuJoCo, PPO).",
+    help="Learn bipedal gaits with custom styles from sine-wave references (MuJoCo, PPO).",
 )
 
 
@@ -34,7 +34,20 @@ def _print_version(asked: bool) -> None:
 def _root(version: Annotated[bool, typer.Option(
         "--version", callback=_print_version, is_eager=True,
         help="Print gaitlab's version (with its git commit in a checkout) and exit.")] = False) -> None:
-    """Learn bipedal gaits with custom styles from sine-wave references (Cassie, MuJoCo, PPO)."""
+    """Learn bipedal gaits with custom styles from sine-wave references (MuJoCo, PPO)."""
+    _check_gl_backend()
+
+
+def _check_gl_backend() -> None:
+    """MuJoCo refuses an unknown MUJOCO_GL with a traceback when it is first imported: one line instead."""
+    try:
+        import mujoco  # noqa: F401
+    except RuntimeError as error:
+        if "MUJOCO_GL" not in str(error):
+            raise
+        print(f"gaitlab: error: {error}; set MUJOCO_GL=osmesa or egl on a machine without a display, glfw (or "
+              "unset) on one with a display", file=sys.stderr)
+        raise typer.Exit(2) from None
 
 
 def _groups_help() -> str:
@@ -131,7 +144,7 @@ def _print_final_evaluation(run) -> None:
     if metrics.get("model", {}).get("timesteps") == read_status(run).get("timesteps"):
         on = f" on dynamics={metrics['dynamics']}" if "dynamics" in metrics else ""  # older metrics.json: unnamed
         print(f"final policy, {_count(len(metrics['episodes']), 'deterministic episode')}{on} ({path}):\n"
-              f"{_metrics_table(metrics['mean'])}", file=sys.stderr)
+              f"{_metrics_table(metrics)}", file=sys.stderr)
 
 
 # --- eval / plot / render (evaluation and figures) ----------------------------------------------
@@ -219,7 +232,7 @@ def evaluate_run(
           f"{_count(episodes, 'episode')} on dynamics={result['dynamics']}"
           f"{', with ' + ' '.join(result['overrides']) if result['overrides'] else ''}, "
           f"by gaitlab {result['gaitlab']}", file=sys.stderr)
-    print(_metrics_table(result["mean"]), file=sys.stderr)
+    print(_metrics_table(result), file=sys.stderr)
     print(out if out is not None else results_folder(RunPaths(run), result["overrides"], checkpoint, Path(model["path"])))
 
 
@@ -227,17 +240,21 @@ def _count(number: int, noun: str) -> str:
     return f"{number} {noun}{'' if number == 1 else 's'}"
 
 
-def _metrics_table(mean: dict) -> str:
-    """`name  value  (target value)` lines of the measured metrics; nan where no episode defines one."""
+def _metrics_table(result: dict) -> str:
+    """`name  value  (reference value)` lines of an evaluation's mean metrics (nan where no episode
+    defines one), then its verdict where metrics.json records one."""
     def number(value) -> float:  # metrics.json holds a NaN as null
         return float("nan") if value is None else value
 
+    mean = result["mean"]
     width = max((len(key) for key in mean if not key.endswith("_target")), default=0)
     lines = []
     for key, value in mean.items():
         if not key.endswith("_target"):
-            target = f"  (target {number(mean[key + '_target']):.4g})" if key + "_target" in mean else ""
+            target = f"  (reference {number(mean[key + '_target']):.4g})" if key + "_target" in mean else ""
             lines.append(f"{key:<{width}} {number(value):.4g}{target}")
+    if "verdict" in result:
+        lines.append(f"=> {result['verdict']}")
     return "\n".join(lines)
 
 

@@ -11,6 +11,7 @@ import dataclasses
 import functools
 import os
 import re
+import sys
 import typing
 from importlib import resources
 from pathlib import Path
@@ -51,13 +52,16 @@ EXCLUSIVE_KEYS = (("ppo.desired_kl", "ppo.learning_rate_half_life"), ("dynamics.
 
 
 def _exclusive(overrides: list[str]) -> list[str]:
-    """`overrides` with the other keys of EXCLUSIVE_KEYS set to null where one of them is set."""
+    """`overrides` with the other keys of EXCLUSIVE_KEYS set to null where one of them is set, noted on stderr."""
     given = {override_key(o): o.split("=", 1)[1] for o in overrides if "=" in o}
     added = []
     for keys in EXCLUSIVE_KEYS:
         set_now = [key for key in keys if key in given and given[key].strip().lower() not in ("null", "none", "~")]
-        if set_now:
-            added += [f"{key}=null" for key in keys if key not in given]
+        nulled = [f"{key}=null" for key in keys if key not in given] if set_now else []
+        if nulled:
+            print(f"gaitlab: note: {set_now[0]}={given[set_now[0]]} sets {' '.join(nulled)} (at most one of "
+                  f"{', '.join(keys)} is set)", file=sys.stderr)
+        added += nulled
     return [*overrides, *added]
 
 
@@ -149,12 +153,9 @@ def scale_to_robot(data: dict[str, Any], leg_scale: float) -> None:
     if leg_scale == 1.0:
         return
     for (section, key), power in LEG_SCALE_POWERS.items():
-        if key not in data.get(section, {}):
-            continue
-        factor = leg_scale ** power
-        value = data[section][key]
-        # rounded to 0.1 mm, ms and mm/s: a config.yaml that reads as it was meant
-        data[section][key] = [round(v * factor, 4) for v in value] if isinstance(value, list) else round(value * factor, 4)
+        if key in data.get(section, {}):  # rounded to 0.1 mm, ms and mm/s: a config.yaml that reads as it was meant
+            value, factor = data[section][key], leg_scale ** power
+            data[section][key] = [round(v * factor, 4) for v in value] if isinstance(value, list) else round(value * factor, 4)
 
 
 CURRICULUM_FIRST_STYLE = "paper"  # the style option a style curriculum starts from: the one the recipe walks in
@@ -227,6 +228,10 @@ def from_container(
         for section in sections:  # a style or command option at the robot's size, as compose gives it
             scale_to_robot(section, robot.get("leg_scale", 1.0))
         merged = OmegaConf.merge(OmegaConf.structured(Config), data, *sections, OmegaConf.from_dotlist(values))
+        missing = sorted(OmegaConf.missing_keys(merged))
+        if missing:
+            raise ConfigError(f"incomplete: no value for {', '.join(missing[:3])}"
+                              f"{f' and {len(missing) - 3} more' if len(missing) > 3 else ''} (a file cut short?)")
         cfg = OmegaConf.to_object(merged)
     except OmegaConfBaseException as error:
         raise ConfigError(_omegaconf_message(error)) from None
@@ -277,9 +282,8 @@ def _check_within_ranges(data: dict[str, Any], cfg: Config) -> None:
             trained = (data.get(section) or {}).get(key)
             if not is_range(trained):
                 continue
-            low, high = bounds(trained)
             value = getattr(getattr(cfg, section), key)
-            asked_low, asked_high = bounds(value)
+            (low, high), (asked_low, asked_high) = bounds(trained), bounds(value)
             if not low <= asked_low <= asked_high <= high:
                 raise ConfigError(f"{section}.{key}={value}: outside the range the run was trained on, "
                                   f"[{low:g}, {high:g}]")
@@ -381,9 +385,12 @@ def load(path: Path, overrides: list[str] | tuple[str, ...] = (), allow_groups: 
 
 
 def _group_option(group: str, option: str) -> dict[str, Any]:
-    """One group option's file as a config section, e.g. ``{"command": {...lateral.yaml...}}``."""
+    """One group option's file as a config section, e.g. ``{"command": {...lateral.yaml...}}``; an option
+    built on another (ppo=conditioned's defaults list: stable) brings that one's keys, then its own."""
     group = group.lstrip("+~")
-    return {group: OmegaConf.to_container(OmegaConf.load(config_dir() / group / f"{option}.yaml"))}
+    own = OmegaConf.to_container(OmegaConf.load(config_dir() / group / f"{option}.yaml"))
+    bases = [_group_option(group, base)[group] for base in own.pop("defaults", []) if base != "_self_"]
+    return {group: {key: value for section in [*bases, own] for key, value in section.items()}}
 
 
 def _check_override(override: str, allow_groups: bool = True) -> None:

@@ -82,6 +82,20 @@ def in_style(result: dict[str, Any], episode_steps: int, leg_scale: float = 1.0)
     return walks(result, episode_steps) and not off_style(result, leg_scale)
 
 
+def verdict(result: dict[str, Any], episode_steps: int, leg_scale: float = 1.0) -> str:
+    """An evaluation's account in one phrase: whether it walks (`walks`) and is in style (`off_style`),
+    and else what fell short, the velocity error left unmeasured where no episode ran past the warm-up."""
+    episodes, error = result["episodes"], result["mean"]["velocity_error"]
+    if walks(result, episode_steps):
+        misses = off_style(result, leg_scale)
+        return "walks in style" if not misses else f"walks, off style: {'; '.join(misses)}"
+    lasted = sum(e["survival_steps"] >= episode_steps for e in episodes)
+    measured = (f"velocity error {error:.3f} m/s" if math.isfinite(error) else
+                f"velocity error unmeasured (no episode ran past the first {metrics.WARMUP_S:g} s)")
+    return (f"does not walk: {lasted} of {len(episodes)} episodes lasted all {episode_steps} steps, {measured} "
+            f"(walking: all of them, and at most {WALK_VELOCITY_ERROR:g} m/s)")
+
+
 def evaluations_in_style(evaluations: pd.DataFrame, style: StyleConfig, leg_scale: float = 1.0) -> pd.Series:
     """eval.csv's `in_style` column; where an evaluation was logged before it was recorded (no column,
     or an empty cell), `in_style` of its mean clearance and stride period against a fixed `style`

@@ -19,7 +19,7 @@ from stable_baselines3.common.policies import BasePolicy
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import conditioning, metrics, policies
+from gaitlab import conditioning, criteria, metrics, policies
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
@@ -82,7 +82,8 @@ def evaluate(
     for episode, (_, rows) in zip(result["episodes"], steps.groupby("episode", sort=True)):
         episode["asked"] = {column: float(rows[column].iloc[0]) for column in (*metrics.STYLE_COLUMNS,
                                                                                *metrics.COMMAND_COLUMNS)}
-    result = {**result, **provenance(source, overrides, cfg.dynamics.name)}
+    result = {**result, "verdict": criteria.verdict(result, cfg.task.episode_steps, cfg.robot.leg_scale),
+              **provenance(source, overrides, cfg.dynamics.name)}
     folder = Path(out) if out is not None else results_folder(paths, overrides, checkpoint, source.path)
     if (folder / EVAL_METRICS).is_file():
         print(f"gaitlab: replacing the evaluation in {folder}", file=sys.stderr)
@@ -137,7 +138,10 @@ def untrained_values(trained: Config, evaluated: Config, only: Sequence[str] | N
             if only is not None and f"{section}.{key}" not in only:
                 continue
             before, after = getattr(getattr(trained, section), key), getattr(getattr(evaluated, section), key)
-            if is_range(after):
+            if is_range(after) and not is_range(before):
+                lines.append(f"{section}.{key}=[{after[0]:g}, {after[1]:g}]: drawn per episode from this range; "
+                             f"the policy trained at {before:g} only")
+            elif is_range(after):
                 drawn.append(f"{section}.{key}")
             elif not is_range(before) and after != before:
                 lines.append(f"{section}.{key}={after:g}: the policy trained at {before:g} only")

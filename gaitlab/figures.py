@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import warnings
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -18,7 +19,10 @@ def save_figure(fig: Figure, stem: Path) -> list[Path]:
     paths = []
     for extension in FORMATS:
         buffer = io.BytesIO()
-        fig.savefig(buffer, format=extension, dpi=DPI)
+        with warnings.catch_warnings():
+            # A figure too crowded for its layout is still drawn whole (as laid out without it): not the user's to fix.
+            warnings.filterwarnings("ignore", message="constrained_layout not applied")
+            fig.savefig(buffer, format=extension, dpi=DPI)
         path = stem.parent / f"{stem.name}.{extension}"  # not with_suffix: a run's name may hold dots
         write_atomic(path, buffer.getvalue())
         paths.append(path)

@@ -132,7 +132,8 @@ def peak_drop_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarra
 
 def landing_speed(velocity: np.ndarray, contact: np.ndarray, height: np.ndarray) -> float:
     """Mean downward foot speed (m/s) at the last airborne step before each touch-down: how hard the
-    feet land (Sec. IV-C, Fig. 9). Arguments as `peak_lift_speed`."""
+    feet land (Sec. IV-C, Fig. 9); negative where the foot origin is still rising at that
+    step. Arguments as `peak_lift_speed`."""
     return mean_of(np.array([-v[-1] for v in _per_swing(velocity, contact, height)]))
 
 

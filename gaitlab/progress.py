@@ -45,7 +45,7 @@ class Progress:
     def line(self) -> str:
         elapsed = time.monotonic() - self._t0
         rate = (self.done - self.start) / elapsed if elapsed > 0 else 0.0
-        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+        eta = max(0, self.total - self.done) / rate if rate > 0 else float("inf")
         fraction = min(1.0, self.done / self.total) if self.total else 1.0
         text = (f"{self.done}/{self.total} {self.unit} ({100 * fraction:.1f}%), {rate:.1f} {self.unit}/s, "
                 f"ETA {_duration(eta)}")

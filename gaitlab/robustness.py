@@ -111,7 +111,9 @@ def _jobs(cfg: Config, protocol: Protocol) -> list[Job]:
     # Directions are from the walking direction, the command's; a command of 0 walks along x.
     heading = math.degrees(math.atan2(cfg.command.vy, cfg.command.vx)) if (cfg.command.vx or cfg.command.vy) else 0.0
     model = build_model(cfg.robot, cfg.sim)  # the disturbances change the data only: one model for all
-    jobs: list[Job] = []
+    # Without a disturbance first: a policy that falls anyway fails every trial below by its own fall.
+    jobs: list[Job] = [lambda policy: [{"test": "undisturbed", "value": 0.0, "direction_deg": 0.0, "phase": 0.0,
+                                        "survived": disturbance_survived(cfg, model, policy, protocol, 0.0, _no_push)}]]
     for size in protocol.kick_sizes:
         for angle in angles:
             for phase in protocol.phases:
@@ -130,6 +132,10 @@ def _jobs(cfg: Config, protocol: Protocol) -> list[Job]:
         jobs.append(lambda policy, test=test, value=value, change=change: [
             {"test": test, "value": value, **walking(cfg, policy, protocol, **change)}])
     return jobs
+
+
+def _no_push(env: SineGaitEnv, since: float) -> None:
+    """The disturbance that does nothing: the undisturbed trial."""
 
 
 def kick(size: float, angle_deg: float) -> Callable[[SineGaitEnv, float], None]:
@@ -245,7 +251,8 @@ def summarize(table: pd.DataFrame, protocol: Protocol) -> dict[str, Any]:
         by_direction.setdefault(f"{angle:g}", {})["force"] = float(min(largest))
     conditions = {test: {f"{value:g}": bool(walks) for value, walks in zip(group.value, group.walks)}
                   for test, group in table[table.test.isin(["friction", "mass", "latency", "noise"])].groupby("test")}
-    return {"by_direction": by_direction,
+    undisturbed = table[table.test == "undisturbed"]
+    return {"undisturbed": bool(undisturbed.survived.all()) if len(undisturbed) else None, "by_direction": by_direction,
             "kick_survival": {f"{size:g}": float(group.survived.mean()) for size, group in kicks.groupby("value")},
             "walks": conditions, "protocol": protocol.__dict__}
 
@@ -267,6 +274,9 @@ def summary_lines(summary: dict[str, Any]) -> list[str]:
              "direction (deg)  " + " ".join(f"{angle:>6}" for angle in directions),
              "largest kick m/s " + " ".join(largest(d.get("kick", float("nan")), 1) for d in directions.values()),
              "largest force N  " + " ".join(largest(d.get("force", float("nan")), 0) for d in directions.values())]
+    if summary.get("undisturbed") is False:
+        lines.insert(0, f"falls undisturbed within {protocol['settle'] + protocol['wait']:g} s: every kick and force "
+                        "trial below ends in that fall, not by its disturbance")
     for test, values in summary["walks"].items():
         lines.append(f"walks at {UNITS.get(test, test)}: "
                      + ", ".join(f"{value} {'yes' if walks else 'no'}" for value, walks in values.items()))

@@ -35,6 +35,18 @@ def hip_height(cfg: "Config") -> float:
 
 
 CASSIE_HIP_HEIGHT = 0.916  # m, Cassie's hip-pitch joints over the floor in Menagerie's standing keyframe
+# m/s: Cassie's fastest, its 100 m run in 24.73 s (Guinness World Records, 2022); on another robot times
+# sqrt(robot.leg_scale), as its commands are scaled (gaitlab.config.scale_to_robot).
+CASSIE_TOP_SPEED = 4.0
+
+
+def top_speed(cfg: "Config") -> float:
+    """The fastest command (m/s) a robot of `robot.leg_scale` is asked for: Cassie's top speed, scaled."""
+    return CASSIE_TOP_SPEED * math.sqrt(cfg.robot.leg_scale)
+
+
+def _under_top_speed(value: Any, cfg: "Config") -> bool:
+    return max(abs(v) for v in bounds(value)) <= top_speed(cfg)
 LEG_SCALE_ALLOWED = "must be a number > 0 (the robot's hip-pitch height over Cassie's)"
 
 # What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
@@ -60,6 +72,9 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
                  f"{CASSIE_HIP_HEIGHT} m): a swinging foot cannot rise above it"),
     ("style.double_support_ratio", lambda value, cfg: 0 <= bounds(value)[0] and bounds(value)[1] < 1,
      "must be in [0, 1): dh must stay below h"),
+    *((f"command.{key}", _under_top_speed,
+       lambda cfg: f"must be within +-{top_speed(cfg):.3g} m/s (Cassie's top speed of {CASSIE_TOP_SPEED:g} m/s, "
+                   "times sqrt(robot.leg_scale))") for key in COMMAND_KEYS),
     ("sim.timestep", _positive, "must be > 0 (s)"),
     ("sim.control_period", lambda value, cfg: value >= cfg.sim.timestep, "must be >= sim.timestep"),
     ("sim.control_period", lambda value, cfg: math.isclose(cfg.sim.substeps * cfg.sim.timestep, value, rel_tol=1e-6),
@@ -82,6 +97,11 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
     *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
     ("ppo.learning_rate", _positive, "must be > 0"),
+    ("ppo.gamma", lambda value, cfg: 0 < value <= 1, "must be in (0, 1] (the discount per control step)"),
+    ("ppo.gae_lambda", lambda value, cfg: 0 <= value <= 1, "must be in [0, 1]"),
+    ("ppo.clip_range", _positive, "must be > 0"),
+    ("ppo.vf_coef", lambda value, cfg: value >= 0, "must be >= 0"),
+    ("ppo.max_grad_norm", _positive, "must be > 0"),
     ("ppo.desired_kl", _positive_or_null, "must be > 0, or null for the paper's constant learning rate"),
     ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
     ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),

@@ -132,9 +132,9 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
                                                                   *_tensorboard_writer(cfg, run)]))
     stop = StopFlag()
     clock = Clock(wall_offset)
-    progress = Progress(cfg.train.total_timesteps, start=model.num_timesteps)
     # At once, before the first progress line (a minute later in a log file): what is being trained.
     end = config_module.trained_samples(cfg, model.num_timesteps)
+    progress = Progress(end, start=model.num_timesteps)  # to the last whole rollout, where PPO stops
     whole = (f" (PPO learns in rollouts of {cfg.ppo.n_steps * cfg.train.n_envs} samples: it stops at most at "
              f"{end})" if end > cfg.train.total_timesteps else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
@@ -212,6 +212,10 @@ def _plain(value: Any) -> Any:
 
 def check_can_train(cfg: Config) -> None:
     """What training needs beyond a valid config, checked before anything is created or changed."""
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    if cfg.ppo.batch_size > rollout:  # SB3 would learn from whole rollouts, with a warning
+        raise ConfigError(f"ppo.batch_size={cfg.ppo.batch_size}: must be at most one rollout (ppo.n_steps x "
+                          f"train.n_envs = {rollout} samples)")
     if cfg.train.tensorboard and importlib.util.find_spec("tensorboard") is None:
         raise ConfigError("train.tensorboard=true needs the tensorboard package: pip install tensorboard "
                           "(in a checkout: pip install -e '.[tensorboard]')")

@@ -354,7 +354,7 @@ def test_conditioned_training_eval_at_a_point_grid_style_map_and_comparison(tmp_
              "command.vx=0.3", "command.vy=0.1"]
     result = runner.invoke(app, ["eval", str(run), "--episodes", "1", *point])
     assert result.exit_code == 0, result.output
-    assert "(target 0.15)" in result.stderr and "(target 0.78)" in result.stderr
+    assert "(reference 0.15)" in result.stderr and "(reference 0.78)" in result.stderr
     refused = runner.invoke(app, ["eval", str(run), "style.clearance=0.5"])
     assert refused.exit_code == 2 and refused.stderr.count("\n") == 1
     assert "style.clearance=0.5: outside the range the run was trained on" in refused.stderr
@@ -362,7 +362,7 @@ def test_conditioned_training_eval_at_a_point_grid_style_map_and_comparison(tmp_
     assert widened.exit_code == 2 and "train resume=" in widened.stderr and "outside" not in widened.stderr
     # A style option inside the range is one point too: the policy still observes its style.
     at_paper = runner.invoke(app, ["eval", str(run), "--episodes", "1", "style=clearance_0.20"])
-    assert at_paper.exit_code == 0 and "(target 0.2)" in at_paper.stderr, at_paper.output
+    assert at_paper.exit_code == 0 and "(reference 0.2)" in at_paper.stderr, at_paper.output
 
     gridded = runner.invoke(app, ["eval", str(run), "--grid", "--episodes", "1"])
     assert gridded.exit_code == 0, gridded.output

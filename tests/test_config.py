@@ -40,6 +40,17 @@ def test_every_group_option_composes():
             assert getattr(cfg, group).name == option
 
 
+def test_a_group_option_on_a_saved_config_is_the_option_as_composed(tmp_path):
+    """What a branch (resume=CHECKPOINT GROUP=OPTION) and an evaluation with a group option apply,
+    also for an option built on another with a defaults list (ppo=conditioned on stable). (Not robot:
+    a run's robot is not changed by an override.)"""
+    save(compose([]), tmp_path / "config.yaml")
+    for group in set(GROUPS) - {"robot"}:
+        for option in group_options(group):
+            loaded = load(tmp_path / "config.yaml", [f"{group}={option}"], allow_groups=True)
+            assert getattr(loaded, group) == getattr(compose([f"{group}={option}"]), group), (group, option)
+
+
 @pytest.mark.parametrize("group, option, expected", [
     ("style", "clearance_0.20", {"clearance": 0.20, "double_support_ratio": 0.2, "period": 0.84}),
     ("style", "double_support_0.3", {"clearance": 0.12, "double_support_ratio": 0.3, "period": 0.84}),
@@ -85,6 +96,10 @@ def test_fields_are_overridable_and_typed():
     ("style.period=0.05", "at least two control steps"),
     ("command.vx=nan", "command.vx=nan: must be a finite number"),
     ("command.vx=fast", "command.vx"),
+    ("command.vx=100", "command.vx=100.0: must be within +-4 m/s (Cassie's top speed"),
+    ("command.vy=[-5,0.3]", "command.vy=[-5.0, 0.3]: must be within +-4 m/s"),
+    ("ppo.gamma=2", "ppo.gamma=2.0: must be in (0, 1]"),
+    ("ppo.gae_lambda=-0.5", "ppo.gae_lambda=-0.5: must be in [0, 1]"),
     ("task.stepping_pose=-0.1", "task.stepping_pose=-0.1: must be in [0, 0.4] rad"),
     ("task.max_velocity_scale=0", "task.max_velocity_scale=0.0: must be a positive speed"),
     ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
@@ -108,6 +123,18 @@ def test_bad_input_is_one_line_naming_the_key(override, fragment):
     assert "\n" not in message
 
 
+def test_a_robot_is_asked_for_speeds_at_its_scale():
+    with pytest.raises(ConfigError, match=r"command.vx=3.0: must be within \+-2.68 m/s"):
+        compose(["robot=berkeley_humanoid", "command.vx=3"])  # 4 m/s x sqrt(0.4477)
+
+
+def test_a_minibatch_larger_than_a_rollout_is_refused_before_training():
+    from gaitlab.train import check_can_train
+
+    with pytest.raises(ConfigError, match=r"ppo.batch_size=100000: must be at most one rollout .* = 4096 samples"):
+        check_can_train(compose(["ppo.batch_size=100000"]))
+
+
 def test_saved_config_loads_back_identically(cfg, tmp_path):
     save(cfg, tmp_path / "config.yaml")
     assert load(tmp_path / "config.yaml") == cfg
@@ -121,7 +148,10 @@ def test_loading_a_corrupt_config_is_one_line(tmp_path):
         load(path)
     save(compose([]), path)
     path.write_text(path.read_text().replace("  name: paper\n", "", 1))  # torn: a key missing
-    with pytest.raises(ConfigError, match=r"config.yaml: style.name: .*missing"):
+    with pytest.raises(ConfigError, match=r"config.yaml: incomplete: no value for style.name \(a file cut short\?\)$"):
+        load(path)
+    path.write_text(path.read_text()[:300])  # cut short: every key after it missing, the first three named
+    with pytest.raises(ConfigError, match=r"config.yaml: incomplete: no value for [a-z_.]+, [a-z_.]+, [a-z_.]+ and \d+ more"):
         load(path)
     path.write_text("")  # emptied
     with pytest.raises(ConfigError, match="config.yaml: empty; not a gaitlab config"):

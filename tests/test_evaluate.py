@@ -39,7 +39,9 @@ def test_evaluation_writes_one_row_per_step_and_the_metrics(tiny_run):
     assert steps.contact_left.dtype == bool and (steps[["command_vx", "command_vy"]] == [0.6, 0.0]).all().all()
     assert steps.pelvis_z.between(0.6, 1.2).all()
     written = json.loads((folder / "metrics.json").read_text())
-    assert list(written) == ["episodes", "mean", "model", "overrides", "dynamics", "gaitlab"]
+    assert list(written) == ["episodes", "mean", "verdict", "model", "overrides", "dynamics", "gaitlab"]
+    assert written["verdict"] == ("does not walk: 2 of 2 episodes lasted all 15 steps, velocity error unmeasured "
+                                  "(no episode ran past the first 2 s) (walking: all of them, and at most 0.1 m/s)")
     assert list(written["mean"]) == list(metrics.METRIC_KEYS) == list(written["episodes"][0])[:-1]
     assert written["episodes"][1]["asked"] == {"style_clearance": 0.12, "style_double_support_ratio": 0.2,
                                                "style_period": 0.84, "command_vx": 0.6, "command_vy": 0.0}
@@ -111,7 +113,7 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     result = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
     assert result.exit_code == 0, result.output
     assert result.stdout.strip().splitlines()[-1] == str(RunPaths(tiny_run).eval / "task.episode_steps=4")
-    assert "clearance" in result.stderr and "(target 0.12)" in result.stderr
+    assert "clearance" in result.stderr and "(reference 0.12)" in result.stderr
     assert f"evaluated {tiny_run / 'model.zip'} (2048 samples, sha256 " in result.stderr
     assert "in 1 episode on dynamics=nominal, with task.episode_steps=4" in result.stderr and "replacing" not in result.stderr
     again = CliRunner().invoke(app, ["eval", str(tiny_run), "--episodes", "1", "task.episode_steps=4"])
@@ -167,6 +169,9 @@ def test_keys_left_to_be_drawn_are_named():
     [line] = untrained_values(trained, evaluated)
     assert line.startswith("style.double_support_ratio, style.period, command.vx, command.vy: drawn per episode")
     assert untrained_values(compose([]), compose([])) == []
+    # a range asked of a policy that trained at one value: no trained range to draw from
+    assert untrained_values(compose([]), compose(["style.clearance=[0.1,0.2]"])) == [
+        "style.clearance=[0.1, 0.2]: drawn per episode from this range; the policy trained at 0.12 only"]
 
 
 def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynamics(tmp_path):

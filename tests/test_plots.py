@@ -185,7 +185,10 @@ def test_titles_follow_the_paper_figure_of_the_comparison():
         "Learning curves for ablation studies of normalization (Fig. 11)"
     assert "studies of imitation and normalization" in plots.learning_title(
         _configs(["ablation=none"], ["ablation=no_imitation"], ["ablation=unnormalized"]))
-    assert "Fig. 4" in plots.learning_title(_configs(["command=forward"], ["command=lateral"]))
+    assert plots.learning_title(_configs(["command=forward"], ["command=lateral"])) == \
+        "Learning curves for different velocity commands (Fig. 4)"
+    assert plots.learning_title(_configs([], ["style=clearance_0.20"], ["command=lateral"])) == \
+        "Learning curves for different styles and velocity commands (Fig. 4)"
     assert "Fig. 9" in plots.foot_heights_title(_configs([], ["style=double_support_0.3"]))
     assert "Fig. 10" in plots.foot_heights_title(_configs([], ["style=period_0.72"]))
 

@@ -28,6 +28,15 @@ def test_terminal_gets_a_redrawn_bar_with_rate_and_eta(monkeypatch):
     assert stream.getvalue().endswith("\n") and "ETA 0m00s" in stream.getvalue()
 
 
+def test_work_past_the_total_shows_no_negative_eta(monkeypatch):
+    now = [0.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: now[0])
+    bar = Progress(1000, stream=io.StringIO())
+    now[0] = 10.0
+    bar.done = 1200  # e.g. a whole last rollout past the total
+    assert "1200/1000 samples (100.0%), 120.0 samples/s, ETA 0m00s" in bar.line()
+
+
 def test_log_file_gets_whole_lines_at_most_once_a_minute_and_the_final_state(monkeypatch):
     now = [0.0]
     monkeypatch.setattr(progress.time, "monotonic", lambda: now[0])

@@ -63,6 +63,19 @@ def test_the_summary_takes_the_largest_kick_and_force_survived_at_every_phase():
     summary = robustness.summarize(table, robustness.Protocol())
     assert summary["by_direction"]["0"] == {"kick": 0.5, "force": 10.0}
     assert summary["kick_survival"] == {"0.5": 1.0, "1": 0.5, "1.5": 1.0}
+    assert summary["undisturbed"] is None  # not tried here
+    assert not robustness.summary_lines(summary)[0].startswith("falls")
+
+
+def test_a_policy_that_falls_undisturbed_is_said_to_before_its_kicks():
+    rows = [("undisturbed", 0.0, 0.0, 0.0, False), ("kick", 0.5, 0.0, 0.0, False)]
+    table = pd.DataFrame([dict(zip(["test", "value", "direction_deg", "phase", "survived"], row)) for row in rows],
+                         columns=robustness.COLUMNS)
+    summary = robustness.summarize(table, robustness.Protocol())
+    assert summary["undisturbed"] is False
+    first, second = robustness.summary_lines(summary)[:2]
+    assert first.startswith("falls undisturbed within 7 s: every kick and force trial below ends in that fall")
+    assert second == "kicks survived   0.5 m/s 0 of 16"
 
 
 def test_a_reduced_protocol_on_the_shipped_policy_survives_no_kick_and_falls_from_a_large_one(tmp_path):
@@ -76,6 +89,7 @@ def test_a_reduced_protocol_on_the_shipped_policy_survives_no_kick_and_falls_fro
     assert summary["walks"] == {"friction": {"1": True}, "noise": {"0": True}}  # the nominal model, walking
     assert json.loads((tmp_path / robustness.ROBUSTNESS_JSON).read_text())["kick_survival"] == {"0": 1.0, "4": 0.0}
     assert (tmp_path / "robustness.png").stat().st_size > 0
+    assert summary["undisturbed"] is True
     assert summary["model"]["timesteps"] > 0 and summary["dynamics"] == "nominal"  # what was tested, on what
     lines = robustness.summary_lines(summary)
     assert lines[0] == "kicks survived   0 m/s 1 of 1, 4 m/s 0 of 1"

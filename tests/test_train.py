@@ -365,7 +365,7 @@ def test_cli_train_says_where_whole_rollouts_stop_and_ends_with_the_final_evalua
     assert result.stdout.strip().splitlines()[-1] == str(tmp_path / "r")
     assert "at 0 of 600 samples (PPO learns in rollouts of 256 samples: it stops at most at 768)" in result.stderr
     assert runs.read_status(runs.RunPaths(tmp_path / "r"))["timesteps"] == 768
-    assert "final policy, 1 deterministic episode on dynamics=nominal (" in result.stderr and "(target 0.12)" in result.stderr
+    assert "final policy, 1 deterministic episode on dynamics=nominal (" in result.stderr and "(reference 0.12)" in result.stderr
 
 
 def test_training_on_cuda_without_a_cuda_device_is_refused_in_one_line(monkeypatch):

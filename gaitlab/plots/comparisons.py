@@ -93,9 +93,9 @@ def learning_title(configs: Sequence[Config]) -> str:
         studied = [what for name, what in (("no_imitation", "imitation"), ("unnormalized", "normalization"))
                    if any(cfg.ablation.name == name for cfg in configs)]
         return f"Learning curves for ablation studies of {' and '.join(studied) or 'the reward'} (Fig. 11)"
-    if any(key.startswith("command.") for key in varying):
-        return "Learning curves for different velocity commands (Fig. 4)"
-    return "Learning curves (Fig. 4)"
+    differing = [what for prefix, what in (("style.", "styles"), ("command.", "velocity commands"))
+                 if any(key.startswith(prefix) for key in varying)]
+    return f"Learning curves for different {' and '.join(differing)} (Fig. 4)" if differing else "Learning curves (Fig. 4)"
 
 
 def foot_heights_title(configs: Sequence[Config]) -> str:

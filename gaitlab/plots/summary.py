@@ -103,7 +103,8 @@ def summary_markdown(table: pd.DataFrame) -> str:
               "loaded_double_support_fraction (the same with both feet bearing at least "
               f"{metrics.WEIGHT_BEARING_SHARE:.0%} of the weight by floor contact force), "
               "stride_period (s, between touch-downs of a foot), imitation_rmse (m, foot height vs. "
-              "reference). Each *_target is what the style asks for: h − Δh, 4 asin(Δh/h) / 2π, T."]
+              "reference). Each *_target is the reference's value at the asked style: h − Δh, 4 asin(Δh/h) / 2π (the share "
+              "of a period with both reference feet at 0; a real foot touches down before its reference does), T."]
     return "\n".join(lines) + "\n"
 
 

@@ -1,4 +1,4 @@
-description: "Issue 31: what domain randomization and pushes cost in learning and buy in robustness (then gaitlab eval RUN --robustness per run)"
+description: "What domain randomization and pushes cost in learning and buy in robustness (then gaitlab eval RUN --robustness per run)"
 seeds: 2                     # a claim about robustness needs more than one seed
 variants:
   nominal: [dynamics=nominal]
