@@ -290,7 +290,7 @@ def evaluation_summary(mean: dict[str, Any], asked_period: float, episode_steps:
         text += f", stride {mean['stride_period']:.2f} s of {asked_period:.2f}"
     if not walked:
         return text if ever_walked else text + " (no evaluation has walked yet)"
-    return text + (" walks in style" if not off_style else f" walks, off style: {'; '.join(off_style)}")
+    return f"{text} {criteria.walking_phrase(off_style)}"
 
 
 def best_timesteps(run: RunPaths) -> int | None:

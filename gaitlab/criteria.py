@@ -82,13 +82,17 @@ def in_style(result: dict[str, Any], episode_steps: int, leg_scale: float = 1.0)
     return walks(result, episode_steps) and not off_style(result, leg_scale)
 
 
+def walking_phrase(misses: list[str]) -> str:
+    """How a walking evaluation stands against its style, given what is off it (`off_style`)."""
+    return "walks in style" if not misses else f"walks, off style: {'; '.join(misses)}"
+
+
 def verdict(result: dict[str, Any], episode_steps: int, leg_scale: float = 1.0) -> str:
     """An evaluation's account in one phrase: whether it walks (`walks`) and is in style (`off_style`),
     and else what fell short, the velocity error left unmeasured where no episode ran past the warm-up."""
     episodes, error = result["episodes"], result["mean"]["velocity_error"]
     if walks(result, episode_steps):
-        misses = off_style(result, leg_scale)
-        return "walks in style" if not misses else f"walks, off style: {'; '.join(misses)}"
+        return walking_phrase(off_style(result, leg_scale))
     lasted = sum(e["survival_steps"] >= episode_steps for e in episodes)
     measured = (f"velocity error {error:.3f} m/s" if math.isfinite(error) else
                 f"velocity error unmeasured (no episode ran past the first {metrics.WARMUP_S:g} s)")
