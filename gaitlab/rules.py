@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from gaitlab.errors import ConfigError
-from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range
+from gaitlab.schema import COMMAND_KEYS, FOOT_HEIGHT_POINTS, STYLE_KEYS, Config, bounds, is_range
 
 
 def _positive(value: Any, cfg: "Config") -> bool:
@@ -60,6 +60,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("robot.torque_limits", lambda value, cfg: value is None or all(v > 0 for v in value),
      "must be > 0 for every motor (N m), or null for the motors' ctrlrange"),
     *((f"robot.{key}", lambda value, cfg: value >= 0, "must be >= 0") for key in ("held_kp", "held_kd")),
+    ("robot.foot_height_at", lambda value, cfg: value in FOOT_HEIGHT_POINTS, f"must be one of {', '.join(FOOT_HEIGHT_POINTS)}"),
     ("robot.action_limit", _positive, "must be > 0 (rad: the largest PD target offset an action gives)"),
     *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
     ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),

@@ -133,6 +133,9 @@ class SimConfig:
         return round(self.control_period / self.timestep)
 
 
+FOOT_HEIGHT_POINTS = ("origin", "sole")  # the values of RobotConfig.foot_height_at
+
+
 @dataclass
 class RobotConfig:
     """A biped as data (conf/robot/<name>.yaml): its model, what the policy drives and observes, its
@@ -145,7 +148,11 @@ class RobotConfig:
     menagerie_entry: str = MISSING
     base_body: str = MISSING  # the floating base, the paper's pelvis
     feet: list[str] = MISSING  # foot bodies [left, right]
-    foot_height_offset: float = MISSING  # m, a foot body's origin above its sole's middle: h_foot = z - this
+    foot_height_offset: float = MISSING  # m, subtracted from the height `foot_height_at` measures
+    # "origin": h_foot is the foot body's origin z (the paper's, for Cassie); "sole": the lowest corner of
+    # the foot's collision boxes, so that a foot pitched toe down in swing (the toe scuffing the ground
+    # while the origin is high) is as low as its toe
+    foot_height_at: str = "origin"
     motors: list[str] = MISSING  # the actuators the policy drives, in action order
     kp: list[float] = MISSING  # per motor, N m / rad (joint side)
     kd: list[float] = MISSING  # per motor, N m s / rad

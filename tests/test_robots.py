@@ -230,3 +230,34 @@ def test_a_robots_gains_and_clearance_are_checked_and_a_study_shows_its_values_a
     scaled = compose([*BERKELEY, "style=clearance_0.20"])
     assert any(f"(clearance {scaled.style.clearance} m" in line and f"command ({scaled.command.vx}, 0.0) m/s)" in line
                for line in lines)
+
+
+@pytest.mark.parametrize("name", ["berkeley_humanoid", "unitree_h1"])  # a sole box; three capsules
+def test_a_humanoids_foot_height_is_its_soles_lowest_point_as_mujoco_measures_it(name):
+    from gaitlab.envs.biped import SineGaitEnv
+    from gaitlab.envs.robot import foot_ground_distances
+
+    env = SineGaitEnv(compose([f"robot={name}"]))
+    assert env.config.robot.foot_height_at == "sole"
+    env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    for _ in range(3):  # the legs swung to random poses, the base lifted so that neither foot touches
+        qpos = env.layout.home_qpos.copy()
+        qpos[env.layout.joint_qpos] += rng.uniform(-0.4, 0.4, env.layout.joint_qpos.size)
+        qpos[env.layout.root_qpos.start + 2] += 0.1
+        env.data.qpos[:] = qpos
+        mujoco.mj_kinematics(env.model, env.data)
+        origin = env.data.xpos[env.layout.foot_bodies, 2]
+        np.testing.assert_allclose(env.foot_heights(), foot_ground_distances(env.model, qpos, env.layout), atol=1e-6)
+        assert np.all(env.foot_heights() < origin - 0.01)  # below the foot origins, by how the feet are turned
+
+
+def test_a_humanoid_run_saved_before_soles_keeps_its_origin_heights_and_a_bad_point_is_refused(tmp_path):
+    saved = config.to_container(compose(BERKELEY))
+    del saved["robot"]["foot_height_at"]
+    saved["robot"]["foot_height_offset"] = 0.0505
+    path = tmp_path / "config.yaml"
+    path.write_text(__import__("yaml").safe_dump(saved))
+    assert (config.load(path).robot.foot_height_at, config.load(path).robot.foot_height_offset) == ("origin", 0.0505)
+    with pytest.raises(ConfigError, match="robot.foot_height_at.*origin, sole"):
+        compose([*BERKELEY, "robot.foot_height_at=toe"])

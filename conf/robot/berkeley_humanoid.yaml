@@ -9,7 +9,8 @@ menagerie_model: berkeley_humanoid
 menagerie_entry: scene
 base_body: torso
 feet: [ll_faa, lr_faa]
-foot_height_offset: 0.0505  # m: the foot body's origin (0.0476) over its sole site LL_FOOT (-0.0029) at `home`
+foot_height_at: sole           # h_foot: the lowest point of the foot's sole box (docs/robots.md, "Where the foot height is measured")
+foot_height_offset: 0.0
 motors: [LL_HR, LL_HAA, LL_HFE, LL_KFE, LL_FFE, LL_FAA, LR_HR, LR_HAA, LR_HFE, LR_KFE, LR_FFE, LR_FAA]
 kp: [35.0, 35.0, 35.0, 35.0, 35.0, 1.0, 35.0, 35.0, 35.0, 35.0, 35.0, 1.0]   # N m / rad
 kd: [1.5, 1.5, 1.5, 1.5, 1.5, 0.1, 1.5, 1.5, 1.5, 1.5, 1.5, 0.1]             # N m s / rad

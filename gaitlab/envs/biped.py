@@ -16,7 +16,7 @@ from gaitlab import conditioning, reference, reward
 from gaitlab.config import compose
 from gaitlab.envs.dynamics import Randomizer, changes_model, is_nominal
 from gaitlab.envs.renderer import open_renderer
-from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, instability_count
+from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, foot_heights, instability_count
 from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
 
 # Around the observed joints' positions and velocities: pelvis height 1, quaternion 4, linear 3 and
@@ -116,11 +116,12 @@ class SineGaitEnv(gym.Env):
         return self.data.qvel[self.layout.root_qvel]
 
     def foot_heights(self) -> np.ndarray:
-        """[left, right] mid-foot heights (m): foot origin z minus the robot's foot offset."""
-        return self.data.xpos[self.layout.foot_bodies, 2] - self.config.robot.foot_height_offset
+        """[left, right] foot heights h_foot (m), at the robot's `foot_height_at` point less its offset."""
+        return foot_heights(self.model, self.data, self.layout, self.config.robot)
 
     def foot_vertical_velocities(self) -> np.ndarray:
-        """[left, right] vertical velocity of the foot origins (m/s), the points `foot_heights` measures."""
+        """[left, right] vertical velocity of the foot origins (m/s), the points `foot_heights` measures at
+        robot.foot_height_at=origin."""
         # mj_step leaves the com-based velocities one substep old and `step` only refreshes poses;
         # recomputing them here costs microseconds and keeps training's step free of it.
         mujoco.mj_comPos(self.model, self.data)
@@ -134,26 +135,32 @@ class SineGaitEnv(gym.Env):
         return out
 
     def foot_contacts(self) -> np.ndarray:
-        """[left, right]: whether each foot touches anything."""
-        touching = np.zeros(2, dtype=bool)
-        contacts = self.data.contact
-        for geoms in (contacts.geom1[: self.data.ncon], contacts.geom2[: self.data.ncon]):
-            for side, foot in enumerate(self.layout.foot_geoms):
-                touching[side] |= any(g in foot for g in geoms)
-        return touching
+        """[left, right]: whether each foot touches the ground."""
+        return np.array([bool(indices) for indices in self._ground_contacts()])
 
     def foot_loads(self) -> np.ndarray:
         """[left, right]: the share of the robot's weight that each foot bears, from the normal forces
-        of its contacts (a foot that only touches bears none)."""
+        of its contacts with the ground (a foot that only touches bears none)."""
         loads = np.zeros(2)
         force = np.zeros(6)
+        for side, indices in enumerate(self._ground_contacts()):
+            for index in indices:
+                mujoco.mj_contactForce(self.model, self.data, index, force)
+                loads[side] += force[0]  # the normal force, in the contact frame's first axis
+        return loads / self._weight
+
+    def _ground_contacts(self) -> tuple[list[int], list[int]]:
+        """[left, right]: indices of the contacts between each foot and the ground. A foot that
+        brushes the other leg mid-swing (the Berkeley Humanoid's do) has not touched down."""
+        found: tuple[list[int], list[int]] = ([], [])
+        ground = self.layout.ground_geoms
         contacts = self.data.contact
         for index in range(self.data.ncon):
+            pair = (contacts.geom1[index], contacts.geom2[index])
             for side, foot in enumerate(self.layout.foot_geoms):
-                if contacts.geom1[index] in foot or contacts.geom2[index] in foot:
-                    mujoco.mj_contactForce(self.model, self.data, index, force)
-                    loads[side] += force[0]  # the normal force, in the contact frame's first axis
-        return loads / self._weight
+                if (pair[0] in foot and pair[1] in ground) or (pair[1] in foot and pair[0] in ground):
+                    found[side].append(index)
+        return found
 
     def spring_angles(self) -> np.ndarray:
         """Deflections (rad) of the robot's springs (`robot.spring_joints`: Cassie's [left, right] shins)."""
@@ -366,7 +373,7 @@ def finish_steps(envs: Sequence[SineGaitEnv], obs: np.ndarray) -> tuple[np.ndarr
     truncated = ~terminated & (steps >= task.episode_steps)
 
     h_ref = reference.clipped_sine(phase, amplitude, offset)
-    h_foot = xpos[:, layout.foot_bodies, 2] - cfg.robot.foot_height_offset
+    h_foot = np.stack([env.foot_heights() for env in envs])
     nominal = reward.nominal_imitation(h_ref, h_foot, reward.imitation_tolerance(cfg.robot.leg_scale))
     imitation = reward.imitation(nominal, cfg.ablation)
     performance = reward.performance(

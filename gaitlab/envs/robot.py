@@ -142,6 +142,8 @@ class RobotLayout:
     held_actuators: np.ndarray  # every other actuator, held at the standing pose
     held_targets: np.ndarray  # their joints' standing positions (ctrl is the joint-side target)
     foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
+    ground_geoms: frozenset  # the world body's geoms: what a foot stands on
+    sole_geoms: tuple[np.ndarray, np.ndarray]  # each foot's geoms that robot.foot_height_at=sole measures
     home_qpos: np.ndarray
     hip_pitch_qpos: np.ndarray  # [left, right]
 
@@ -163,6 +165,11 @@ class RobotLayout:
             if joint_id >= 0:
                 adr = model.jnt_qposadr[joint_id]
                 home[adr:adr + len(values)] = values
+        soles = tuple(_sole_geoms(model, foot) for foot in feet)
+        bare = [name for name, geoms in zip(robot.feet, soles) if not geoms.size]
+        if robot.foot_height_at == "sole" and bare:
+            raise ModelLoadError(f"robot.foot_height_at=sole: foot body {bare[0]} has no colliding box, capsule or "
+                                 "sphere to measure its sole by; use robot.foot_height_at=origin")
         held = np.array(sorted(set(range(model.nu)) - {model.actuator(name).id for name in robot.motors}), dtype=int)
         return cls(
             pelvis_body=pelvis,
@@ -176,6 +183,8 @@ class RobotLayout:
             held_actuators=held,
             held_targets=np.array([home[model.jnt_qposadr[model.actuator_trnid[a, 0]]] for a in held], dtype=float),
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
+            ground_geoms=frozenset(np.flatnonzero(model.geom_bodyid == 0)),
+            sole_geoms=soles,
             home_qpos=home,
             hip_pitch_qpos=np.array([model.joint(name).qposadr[0] for name in robot.hip_pitch_joints]),
         )
@@ -194,6 +203,35 @@ class RobotLayout:
                                  "of a ground plane in the standing pose; this model has none")
         qpos[self.root_qpos.start + 2] -= lowering
         return qpos
+
+
+def foot_heights(model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout, robot: RobotConfig) -> np.ndarray:
+    """[left, right] foot heights h_foot (m), at the point `robot.foot_height_at` names, minus
+    `robot.foot_height_offset`. Needs the poses of `data` (mj_kinematics) current."""
+    if robot.foot_height_at == "origin":
+        return data.xpos[layout.foot_bodies, 2] - robot.foot_height_offset
+    return np.array([_lowest_point(model, data, geoms) for geoms in layout.sole_geoms]) - robot.foot_height_offset
+
+
+# Shapes whose lowest point is a closed form of the pose: the centre less, along each of the geom's
+# axes, its extent times that axis' vertical component (a capsule's and a sphere's radius all the way).
+SOLE_SHAPES = (mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_SPHERE)
+
+
+def _lowest_point(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> float:
+    axes_z = np.abs(data.geom_xmat[geoms].reshape(-1, 3, 3)[:, 2, :])  # row 2: each axis' vertical part
+    size, shape = model.geom_size[geoms], model.geom_type[geoms]
+    box = shape == mujoco.mjtGeom.mjGEOM_BOX
+    extent = np.where(box[:, None], axes_z * size, 0.0).sum(axis=1)
+    capsule = shape == mujoco.mjtGeom.mjGEOM_CAPSULE
+    extent += np.where(capsule, axes_z[:, 2] * size[:, 1], 0.0) + np.where(box, 0.0, size[:, 0])
+    return float(np.min(data.geom_xpos[geoms, 2] - extent))
+
+
+def _sole_geoms(model: mujoco.MjModel, body: int) -> np.ndarray:
+    """A foot's colliding geoms of the SOLE_SHAPES."""
+    return np.flatnonzero((model.geom_bodyid == body) & np.isin(model.geom_type, SOLE_SHAPES)
+                          & ((model.geom_contype != 0) | (model.geom_conaffinity != 0)))
 
 
 GROUND_PROBE_RANGE = 1.0  # m: farther than this, a foot counts as nowhere near the ground
