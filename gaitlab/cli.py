@@ -103,7 +103,8 @@ def _split_resume(overrides: list[str]) -> tuple[Optional[str], list[str]]:
 def train(
     overrides: Overrides = None,
     dry_run: Annotated[bool, typer.Option(help="Print the resolved config (as the run's config.yaml would hold "
-                                               "it) and create nothing.")] = False,
+                                               "it; with resume=, the one it would go on with) and create "
+                                               "nothing.")] = False,
 ) -> None:
     """Train one PPO policy; the run folder goes to runs/<name>/.
 
@@ -119,9 +120,7 @@ def train(
 
         resume, rest = _split_resume(overrides or [])
         if dry_run:
-            if resume is not None:
-                raise GaitlabError("--dry-run shows a new run's config; a resumed run's is RUN/config.yaml")
-            cfg = compose(rest)
+            cfg = compose(rest) if resume is None else resuming.planned_config(resume, rest)
             training.check_can_train(cfg)
             print(to_yaml(cfg), end="")
             return

@@ -31,7 +31,20 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     crash) after its last sample but before it was marked completed is completed: its final model,
     evaluation and status, with nothing more trained.
     """
+    return _go_on(open_run(path), overrides, record="resume")
+
+
+def planned_config(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """The config that `resume` (a run folder) or `branch` (a checkpoint) would train with, checked
+    as they check it; nothing is created or changed."""
+    if Path(path).suffix == ".zip":
+        return _branch_config(Path(path), overrides)[1]
     run = open_run(path)
+    return _resume_config(run, overrides)[1]
+
+
+def _resume_config(run: RunPaths, overrides) -> tuple[Config, Config, dict]:
+    """The run's saved config, the config it goes on with, and the keys that differ."""
     before = config_module.load(run.config)
     _check_same_robot(before, overrides)
     _check_resume_groups(run, overrides)
@@ -39,6 +52,12 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     changed = config_module.changed_keys(before, cfg)
     _check_resume_changes(run, changed, overrides)
     check_can_train(cfg)
+    return before, cfg, changed
+
+
+def _go_on(run: RunPaths, overrides, record: str | None) -> RunPaths:
+    """`resume`'s work; `record` names the history event it writes (None: the caller wrote one)."""
+    before, cfg, changed = _resume_config(run, overrides)
     status = read_status(run)
     if not status and run.status.is_file():
         raise RunFolderError(f"{run.status}: unreadable, so whether the run is complete is unknown and nothing was "
@@ -56,9 +75,10 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
     for path in unreadable:  # set aside (kept, renamed) so that pruning keeps the new checkpoints
         path.rename(path.with_name(path.name + ".unreadable"))
     discarded_best = _discard_later_best(run, timesteps)
-    append_history(run, "resume", timesteps=timesteps, changed=changed,
-                   **({"set_aside": [f"{p.name}.unreadable" for p in unreadable]} if unreadable else {}),
-                   **({"best_set_aside": discarded_best} if discarded_best else {}))
+    if record:
+        append_history(run, record, timesteps=timesteps, changed=changed,
+                       **({"set_aside": [f"{p.name}.unreadable" for p in unreadable]} if unreadable else {}),
+                       **({"best_set_aside": discarded_best} if discarded_best else {}))
     if changed:
         config_module.save(cfg, run.config)
     wall_offset = _wall_s_at(run, timesteps, status)
@@ -103,23 +123,7 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     checkpoint, so its curves hold the whole history. The source run is only read.
     """
     checkpoint = Path(checkpoint)
-    timesteps = checkpoint_timesteps(checkpoint)
-    if timesteps is not None and checkpoint.parent.name == "checkpoints" and not checkpoint.is_file():
-        raise RunFolderError(f"{checkpoint}: no such checkpoint")
-    if timesteps is None or not checkpoint.is_file() or checkpoint.parent.name != "checkpoints":
-        raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
-    source = open_run(checkpoint.parent.parent)
-    trained = config_module.load(source.config)
-    _check_same_robot(trained, overrides)
-    source_name = trained.run.name
-    # A new experiment: it may change a config group (style=...) and widen a range.
-    cfg = config_module.load(source.config, overrides, allow_groups=True, within_ranges=False)
-    if cfg.run.name == source_name:
-        cfg.run.name = f"{source.root.name}-from-{timesteps}"
-    if timesteps >= cfg.train.total_timesteps:
-        raise RunFolderError(f"{checkpoint}: already has {timesteps} of train.total_timesteps="
-                             f"{cfg.train.total_timesteps}; give the branch a larger train.total_timesteps")
-    check_can_train(cfg)
+    source, cfg, timesteps = _branch_config(checkpoint, overrides)
     run = create_run_folder(Path(cfg.run.root), cfg.run.name)
     config_module.save(cfg, run.config)
     write_atomic(run.root / "command.txt", command_line() + "\n")
@@ -137,7 +141,29 @@ def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) 
     wall_s = float(episodes["wall_s"].max()) if len(episodes) else 0.0  # the source's clock at the checkpoint
     write_status(run, INTERRUPTED, timesteps=timesteps, total_timesteps=cfg.train.total_timesteps, wall_s=wall_s,
                  checkpoint_wall_s=wall_s, checkpoint_timesteps=timesteps, branched_from=str(checkpoint))
-    return resume(run.root)
+    return _go_on(run, (), record=None)  # the "branch" event stands for this start
+
+
+def _branch_config(checkpoint: Path, overrides) -> tuple[RunPaths, Config, int]:
+    """The source run, the branch's config and the checkpoint's timesteps, checked."""
+    timesteps = checkpoint_timesteps(checkpoint)
+    if timesteps is not None and checkpoint.parent.name == "checkpoints" and not checkpoint.is_file():
+        raise RunFolderError(f"{checkpoint}: no such checkpoint")
+    if timesteps is None or not checkpoint.is_file() or checkpoint.parent.name != "checkpoints":
+        raise RunFolderError(f"{checkpoint}: not a checkpoint (RUN/checkpoints/step_<timesteps>.zip)")
+    source = open_run(checkpoint.parent.parent)
+    trained = config_module.load(source.config)
+    _check_same_robot(trained, overrides)
+    source_name = trained.run.name
+    # A new experiment: it may change a config group (style=...) and widen a range.
+    cfg = config_module.load(source.config, overrides, allow_groups=True, within_ranges=False)
+    if cfg.run.name == source_name:
+        cfg.run.name = f"{source.root.name}-from-{timesteps}"
+    if timesteps >= cfg.train.total_timesteps:
+        raise RunFolderError(f"{checkpoint}: already has {timesteps} of train.total_timesteps="
+                             f"{cfg.train.total_timesteps}; give the branch a larger train.total_timesteps")
+    check_can_train(cfg)
+    return source, cfg, timesteps
 
 
 def _training_to_lose(run: RunPaths, status: dict) -> bool:

@@ -239,16 +239,21 @@ def test_a_branch_with_desired_kl_switches_a_constant_rate_run_to_the_adaptive_r
 
 
 def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it_was(tiny_overrides):
-    from gaitlab.resume import branch
+    from gaitlab.config import to_yaml
+    from gaitlab.resume import branch, planned_config
 
     source = train(compose([*tiny_overrides, "train.total_timesteps=1024", "train.checkpoint_every=512",
                             "run.name=source"]))
     before = {path: path.read_bytes() for path in source.root.rglob("*") if path.is_file()}
     start, checkpoint = checkpoints(source)[0]
     assert start < 1024
+    planned = planned_config(checkpoint, ["train.total_timesteps=1536", "ppo.desired_kl=0.0001"])  # --dry-run's
+    assert not (source.root.parent / f"source-from-{start}").exists()
     run = branch(checkpoint, ["train.total_timesteps=1536", "ppo.desired_kl=0.0001"])
     assert run.root.name == f"source-from-{start}" and run.root.parent == source.root.parent
     assert {path: path.read_bytes() for path in source.root.rglob("*") if path.is_file()} == before
+    assert to_yaml(load(run.config)) == to_yaml(planned)
+    assert [entry["event"] for entry in runs.read_history(run)] == ["branch"]  # its start, once
     _complete(run, 1536)
     source_rows, rows = runs.read_csv(source.episodes), runs.read_csv(run.episodes)
     inherited = source_rows[source_rows.timesteps <= start]
