@@ -22,6 +22,8 @@ task:
                                # s, so sway weighs as much at a fast command as at a slow one; null = the paper's
   observe_path_offset: false   # true: 2 more observations, the commanded path's x-y minus the pelvis's (m), so
                                # the policy sees the drift that eq. 9 terminates on (the paper's observes no position)
+  observe_last_action: false   # true: one more observation per motor, the last action's PD target offsets (rad),
+                               # which under dynamics.latency the targets in effect lag (the paper's observes none)
 
 train:
   total_timesteps: 5000000     # the recipe first walked at 2.1-2.4 M samples in 3 seeds (docs/results.md); the authors': 4e7

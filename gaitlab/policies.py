@@ -27,7 +27,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 
 from gaitlab.config import load as load_config
 from gaitlab.conditioning import STYLE_OBSERVATION_SIZE
-from gaitlab.envs.biped import PATH_OFFSET_SIZE, observation_size, robot_observation_size
+from gaitlab.envs.observation import PATH_OFFSET_SIZE, observation_size, robot_observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import (BEST_EVALUATION, HISTORY_FILE, RunPaths, checkpoints, folder_written_beside, open_run,
                           read_csv, truncate_csv, write_atomic)
@@ -86,7 +86,7 @@ def load(path: Path | str, device: str = "cpu") -> tuple[ActorCriticPolicy, Poli
 
 def check_fits(policy: ActorCriticPolicy, cfg: Config) -> None:
     """One line if the policy observes another number of values than the env of `cfg` gives (a policy
-    of another robot, or one whose style or path offset the config does not observe), naming the parts."""
+    of another robot, or one whose style, path offset or last action the config does not observe), naming the parts."""
     wanted, given = policy.observation_space.shape[0], observation_size(cfg)
     if wanted == given:
         return
@@ -95,8 +95,10 @@ def check_fits(policy: ActorCriticPolicy, cfg: Config) -> None:
         parts.append(f"{STYLE_OBSERVATION_SIZE} of the style (style.observed=true)")
     if cfg.task.observe_path_offset:
         parts.append(f"{PATH_OFFSET_SIZE} of the path offset (task.observe_path_offset=true)")
+    if cfg.task.observe_last_action:
+        parts.append(f"{len(cfg.robot.motors)} of the last action (task.observe_last_action=true)")
     raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given} ({', '.join(parts)}): "
-                      "a policy runs only on the robot, and with the style and path observations, it was trained with")
+                      "a policy runs only on the robot, and with the style, path and action observations, it was trained with")
 
 
 def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:

@@ -209,6 +209,9 @@ class TaskConfig:
     stepping_pose: float = 0.0  # rad of hip pitch each leg is spread at reset, the next swing foot behind; 0: standing
     max_velocity_scale: Optional[float] = None  # m/s: ceiling on eq. 5's velocity scale; None: none, the paper's
     observe_path_offset: bool = False  # also observe the commanded path's x-y offset from the pelvis (m); False: the paper's
+    # also observe the last action (the PD target offsets it set, rad, one per motor): with dynamics.latency
+    # the targets in effect lag the policy's; False: the paper's
+    observe_last_action: bool = False
 
 
 @dataclass

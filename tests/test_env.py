@@ -176,6 +176,22 @@ def test_the_path_offset_option_observes_the_commanded_path_minus_the_pelvis(mod
     assert obs[size] > 0.5 and obs[size + 1] < -0.15
 
 
+def test_the_last_action_option_observes_the_pd_target_offsets_the_last_step_set(model):
+    env = SineGaitEnv(compose(["sim=paper", "task.observe_path_offset=true", "task.observe_last_action=true"]),
+                      model=model)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (43 + 2 + 10,)  # after the path offset
+    np.testing.assert_array_equal(obs[45:], 0.0)
+    action = np.linspace(-1.0, 1.0, 10)  # beyond Cassie's action limit at both ends
+    obs, *_ = env.step(action)
+    limit = env.config.robot.action_limit
+    np.testing.assert_allclose(obs[45:], np.clip(action, -limit, limit), atol=1e-6)
+    np.testing.assert_allclose(env.data.ctrl[env.layout.motor_actuators] - env.config.robot.nominal_targets,
+                               np.clip(action, -limit, limit), atol=1e-9)  # the targets the step set
+    obs, _ = env.reset(seed=1)
+    np.testing.assert_array_equal(obs[45:], 0.0)
+
+
 def test_truncated_target_option_reproduces_the_authors_bug(model):
     terminated, info = _tracking_case(model, -1.19, truncate=True)
     np.testing.assert_allclose(info["target_pos"], [0.0, 0.0, 1.0])

@@ -110,4 +110,6 @@ def test_a_policy_on_another_robot_or_observation_is_one_line_naming_the_parts(t
     with pytest.raises(ConfigError, match=r"gives 48 \(43 of robot=cassie, 3 of the style \(style.observed=true\), "
                                           r"2 of the path offset"):
         policies.check_fits(policy, config.compose(["style=range", "task.observe_path_offset=true"]))
+    with pytest.raises(ConfigError, match=r"gives 53 \(43 of robot=cassie, 10 of the last action"):
+        policies.check_fits(policy, config.compose(["task.observe_last_action=true"]))
     policies.check_fits(policy, config.compose([]))

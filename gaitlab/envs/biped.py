@@ -14,30 +14,14 @@ import numpy as np
 
 from gaitlab import conditioning, reference, reward
 from gaitlab.config import compose
+from gaitlab.envs import observation
 from gaitlab.envs.dynamics import Randomizer, changes_model, is_nominal
 from gaitlab.envs.renderer import open_renderer
 from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, foot_heights, instability_count
 from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
 
-# Around the observed joints' positions and velocities: pelvis height 1, quaternion 4, linear 3 and
-# angular 3 velocity, phase 2, command 2 (Sec. III-A; Cassie's 14 joints make the paper's 43).
-BASE_OBS_SIZE = 15
-PATH_OFFSET_SIZE = 2  # [x, y] of the commanded path minus the pelvis's, where `task.observe_path_offset`
-
 # Why an episode ended early; "" while it runs or when it was truncated.
 PELVIS_HEIGHT, TRACKING, UNSTABLE = "pelvis_height", "tracking", "unstable"
-
-
-def robot_observation_size(cfg: Config) -> int:
-    """The paper's observation of the robot (43 for Cassie): `BASE_OBS_SIZE` and two per observed joint."""
-    return BASE_OBS_SIZE + 2 * len(cfg.robot.observed_joints)
-
-
-def observation_size(cfg: Config) -> int:
-    """The paper's observations (`robot_observation_size`), plus the style's for a style-conditioned
-    policy (`style.observed`) and the path offset's where the task observes it (`task.observe_path_offset`)."""
-    return (robot_observation_size(cfg) + (conditioning.STYLE_OBSERVATION_SIZE if cfg.style.observed else 0)
-            + (PATH_OFFSET_SIZE if cfg.task.observe_path_offset else 0))
 
 
 class SineGaitEnv(gym.Env):
@@ -51,8 +35,9 @@ class SineGaitEnv(gym.Env):
 
     Where the config's style or command holds ranges, each episode draws its own (gaitlab.conditioning);
     `style` and `command` are the episode's, and `switch` changes them mid-episode. The observation
-    grows by the style (`style.observed`) and the offset from the commanded path
-    (`task.observe_path_offset`): `observation_size`.
+    grows by the style (`style.observed`), the offset from the commanded path
+    (`task.observe_path_offset`) and the last action (`task.observe_last_action`):
+    `gaitlab.envs.observation.observation_size`.
 
     Args:
         config: the composed config; None composes the defaults.
@@ -93,9 +78,9 @@ class SineGaitEnv(gym.Env):
         self.action_space = gym.spaces.Box(-limit, limit, (len(cfg.robot.motors),), np.float32)
         # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
         bound = np.finfo(np.float32).max
-        self.observation_space = gym.spaces.Box(-bound, bound, (observation_size(cfg),), np.float32)
+        self.observation_space = gym.spaces.Box(-bound, bound, (observation.observation_size(cfg),), np.float32)
         self._randomizer = (None if is_nominal(cfg.dynamics)
-                            else Randomizer(cfg.dynamics, self.model, self.layout, observation_size(cfg)))
+                            else Randomizer(cfg.dynamics, self.model, self.layout, observation.observation_size(cfg)))
         self._episode_dynamics = self._randomizer.unchanged() if self._randomizer else None  # until the first reset
         self._target = np.zeros(3)
         self._renderer: mujoco.Renderer | None = None
@@ -242,7 +227,8 @@ class SineGaitEnv(gym.Env):
         """The physics of one control step: the PD targets of `action`, then `mj_step(nstep=substeps)`.
         `finish_steps` does the rest of the step (a vector env, for all its envs at once)."""
         limit = self.config.robot.action_limit
-        targets = self._nominal_targets + np.clip(action, -limit, limit)
+        self._last_action = np.clip(action, -limit, limit)
+        targets = self._nominal_targets + self._last_action
         late = 0  # substeps that still run on the last targets (dynamics.latency)
         if self._randomizer:
             episode = self._episode_dynamics
@@ -296,6 +282,7 @@ class SineGaitEnv(gym.Env):
         self._phase_anchor = (0.0, phase_offset)
         self._path_anchor = (0.0, np.zeros(2))
         self._steps = 0
+        self._last_action = np.zeros(len(self.layout.motor_actuators))
         self._instabilities = instability_count(self.data)
         self._sums = dict.fromkeys(("r_imitation_nominal", "r_imitation", "r_performance", "reward"), 0.0)
         self._target[:2] = self._path()
@@ -408,8 +395,8 @@ def finish_steps(envs: Sequence[SineGaitEnv], obs: np.ndarray) -> tuple[np.ndarr
 
 def observe(envs: Sequence[SineGaitEnv], obs: np.ndarray, phase: np.ndarray | None = None,
             state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
-    """Writes each env's observation of its state now into the rows of `obs`: the paper's (43 for
-    Cassie), then the style's (`style.observed`) and the path offset's (`task.observe_path_offset`).
+    """Writes each env's observation of its state now into the rows of `obs` (gaitlab.envs.observation),
+    with the sensor errors of its episode's dynamics.
 
     Args:
         phase: the envs' gait phases, where the caller has them; else each env's `phase`.
@@ -423,23 +410,13 @@ def observe(envs: Sequence[SineGaitEnv], obs: np.ndarray, phase: np.ndarray | No
                  np.stack([env.data.xpos[layout.pelvis_body] for env in envs]),
                  np.stack([env.data.xquat[layout.pelvis_body] for env in envs]))
     qpos, qvel, pelvis, quaternion = state
+    observation.write(
+        obs, cfg, qpos[:, layout.joint_qpos], qvel[:, layout.joint_qvel], pelvis, quaternion, qvel[:, layout.root_qvel],
+        phase, np.array([env.command for env in envs]),
+        style=np.array([conditioning.style_observation(env.style) for env in envs]) if cfg.style.observed else None,
+        path_offset=np.array([env._path() for env in envs]) - pelvis[:, :2] if cfg.task.observe_path_offset else None,
+        last_action=np.array([env._last_action for env in envs]) if cfg.task.observe_last_action else None)
     joints = len(layout.joint_qpos)
-    obs[:, 0] = pelvis[:, 2]
-    obs[:, 1:5] = quaternion
-    obs[:, 5:5 + joints] = qpos[:, layout.joint_qpos]
-    velocities = 5 + joints
-    obs[:, velocities:velocities + 6] = qvel[:, layout.root_qvel]
-    obs[:, velocities + 6:velocities + 6 + joints] = qvel[:, layout.joint_qvel]
-    phase_at = velocities + 6 + joints
-    obs[:, phase_at] = np.sin(phase)
-    obs[:, phase_at + 1] = np.cos(phase)
-    obs[:, phase_at + 2:phase_at + 4] = [env.command for env in envs]
-    end = robot_size = phase_at + 4
-    if cfg.style.observed:
-        end += conditioning.STYLE_OBSERVATION_SIZE
-        obs[:, robot_size:end] = [conditioning.style_observation(env.style) for env in envs]
-    if cfg.task.observe_path_offset:
-        obs[:, end:end + PATH_OFFSET_SIZE] = np.array([env._path() for env in envs]) - pelvis[:, :2]
     if envs[0]._randomizer:  # what the robot's sensors get wrong (gaitlab.envs.dynamics); one config: all or none
         for i, env in enumerate(envs):
             obs[i, 5:5 + joints] += env._episode_dynamics.encoder_offsets
