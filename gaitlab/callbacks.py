@@ -17,13 +17,13 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import criteria, curriculum, metrics
+from gaitlab import criteria, metrics
 from gaitlab.config import default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
 # KLAdaptiveRate also for the checkpoints that pickled it as gaitlab.callbacks.KLAdaptiveRate (gaitlab.schedules).
 from gaitlab.schedules import KLAdaptiveRate  # noqa: F401
-from gaitlab.schema import Config, StyleConfig
+from gaitlab.schema import Config
 
 
 class Clock:
@@ -95,14 +95,16 @@ class TorchSettings(BaseCallback):
         torch.set_num_threads(self.update)
 
 
-class StyleCurriculum(BaseCallback):
-    """Before each rollout, the training envs follow the curriculum's style at the samples so far
-    (`ppo.style_curriculum`, gaitlab.curriculum); evaluations keep the asked style."""
+class FollowSamples(BaseCallback):
+    """Before each rollout, the training envs follow a value that depends on the samples so far: the
+    style curriculum's style (`ppo.style_curriculum`, gaitlab.curriculum) or the dynamics ramp's
+    strength (`dynamics.ramp`). `method` is the envs' method that takes it; evaluations keep the
+    asked style and the nominal model."""
 
-    def __init__(self, first: StyleConfig, asked: StyleConfig, start: int, end: int):
+    def __init__(self, method: str, value_at: Callable[[int], Any]):
         super().__init__()
-        self.first, self.asked, self.start, self.end = first, asked, start, end
-        self._followed: StyleConfig | None = None
+        self.method, self.value_at = method, value_at
+        self._followed: Any = None
 
     def _on_step(self) -> bool:
         return True
@@ -114,10 +116,10 @@ class StyleCurriculum(BaseCallback):
         self._follow()
 
     def _follow(self) -> None:
-        style = curriculum.style_at(self.model.num_timesteps, self.first, self.asked, self.start, self.end)
-        if style != self._followed:
-            self.training_env.env_method("follow_style", style)
-            self._followed = style
+        value = self.value_at(self.model.num_timesteps)
+        if value != self._followed:
+            self.training_env.env_method(self.method, value)
+            self._followed = value
 
 
 class EpisodeLogger(BaseCallback):

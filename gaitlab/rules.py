@@ -21,6 +21,10 @@ def _positive_or_null(value: Any, cfg: "Config") -> bool:
 
 ACTIVATIONS = ("relu", "tanh", "elu")
 
+def _samples_span(value: Any, cfg: Config) -> bool:
+    return value is None or (len(value) == 2 and 0 <= value[0] < value[1])
+
+
 def _one_per_motor(value: Any, cfg: "Config") -> bool:
     return value is None or len(value) == len(cfg.robot.motors)
 
@@ -107,8 +111,10 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
     ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),
     ("ppo.std_floor", _positive_or_null, "must be > 0, or null for no floor"),
-    ("ppo.style_curriculum", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] < value[1]),
-     "must be [start, end], samples with 0 <= start < end, or null to train on the asked style throughout"),
+    ("ppo.style_curriculum", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to "
+     "train on the asked style throughout"),
+    ("dynamics.ramp", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to draw from "
+     "the full ranges throughout"),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),

@@ -197,6 +197,9 @@ class DynamicsConfig:
     push_force: Optional[list[float]] = None  # N: ... or holds a horizontal pelvis force this large
     push_duration: float = 0.2  # s that a push force is held
     push_recovery: Optional[float] = None  # s after a push's start that the commanded path follows the pelvis
+    # samples [start, end]: every draw is nominal until start, then goes linearly further toward the
+    # ranges above, reaching them at end (each value nominal + strength x (drawn - nominal)); None: from the start
+    ramp: Optional[list[int]] = None
 
 
 @dataclass

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import io
 import math
@@ -18,8 +19,9 @@ from stable_baselines3.common.logger import KVWriter, Logger
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, PeriodicEvaluation, StatusUpdater, StopFlag,
-                               StopOnSignal, StyleCurriculum, TorchSettings)
+from gaitlab import curriculum
+from gaitlab.callbacks import (Checkpointer, Clock, EpisodeLogger, FollowSamples, PeriodicEvaluation, StatusUpdater,
+                               StopFlag, StopOnSignal, TorchSettings)
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, first_line
 from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatistics
 # HalvingRate and KLAdaptiveRate also for the checkpoints that pickled them as gaitlab.train.* (gaitlab.schedules).
@@ -145,8 +147,12 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
-        *([StyleCurriculum(config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale),
-                           cfg.style, *cfg.ppo.style_curriculum)] if cfg.ppo.style_curriculum else []),
+        *([FollowSamples("follow_style", functools.partial(
+            curriculum.style_at, first=config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale),
+            asked=cfg.style, start=cfg.ppo.style_curriculum[0], end=cfg.ppo.style_curriculum[1]))]
+          if cfg.ppo.style_curriculum else []),
+        *([FollowSamples("follow_dynamics_strength", functools.partial(
+            curriculum.fraction, start=cfg.dynamics.ramp[0], end=cfg.dynamics.ramp[1]))] if cfg.dynamics.ramp else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),

@@ -156,3 +156,43 @@ def test_a_draw_updates_the_constants_that_follow_the_masses():
     env.reset(seed=0)
     np.testing.assert_allclose(env.model.body_subtreemass[0], env.model.body_mass.sum())
     assert env._weight == pytest.approx(env.model.body_mass.sum() * 9.81)
+
+
+def test_a_ramps_strength_moves_every_draw_from_nominal_to_its_range_with_the_same_random_numbers():
+    full, half, none = (SineGaitEnv(compose(RANDOMIZED)) for _ in range(3))
+    nominal = SineGaitEnv(compose([]))
+    half.follow_dynamics_strength(0.5)
+    none.follow_dynamics_strength(0.0)
+    for env in (full, half, none):
+        env.reset(seed=3)
+    for name in ("geom_friction", "body_mass", "body_ipos", "dof_damping", "actuator_gainprm"):
+        value, drawn, middle, start = (getattr(env.model, name) for env in (nominal, full, half, none))
+        np.testing.assert_allclose(middle, (value + drawn) / 2, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(start, value)
+    assert not np.array_equal(full.model.geom_friction, nominal.model.geom_friction)
+    np.testing.assert_allclose(half._episode_dynamics.encoder_offsets, full._episode_dynamics.encoder_offsets / 2)
+    assert half._episode_dynamics.latency == round(full._episode_dynamics.latency / 2)
+    assert none._episode_dynamics.latency == 0 and not none._episode_dynamics.encoder_offsets.any()
+    np.testing.assert_array_equal(none._randomizer.noise, 0.0)
+    np.testing.assert_allclose(half._randomizer.noise, full._randomizer.noise / 2)
+    kicked = {}
+    for env in (full, half):
+        before = env.pelvis_velocity()[:2].copy()
+        env._randomizer.push(env.data, env._episode_dynamics, env._episode_dynamics.next_push, env.control_period,
+                             env.np_random)
+        kicked[env] = np.linalg.norm(env.pelvis_velocity()[:2] - before)
+    assert kicked[half] == pytest.approx(kicked[full] / 2)
+
+
+def test_a_ramped_run_trains_on_the_strength_of_its_samples(tmp_path, monkeypatch):
+    from tests.helpers import TINY
+    from gaitlab.train import train
+
+    followed = []
+    monkeypatch.setattr(SineGaitEnv, "follow_dynamics_strength", lambda self, strength: followed.append(strength))
+    train(compose([*RANDOMIZED, *TINY, "dynamics.ramp=[512,1536]", "train.total_timesteps=2048", f"run.root={tmp_path}"]))
+    rollout = compose(TINY).ppo.n_steps * compose(TINY).train.n_envs
+    expected = sorted({min(max((n - 512) / 1024, 0.0), 1.0) for n in range(0, 2048, rollout)})
+    assert sorted(set(followed)) == expected and len(expected) > 2  # once per env and changed rollout
+    with pytest.raises(ConfigError, match=r"dynamics.ramp.*must be \[start, end\]"):
+        compose([*RANDOMIZED, "dynamics.ramp=[5,5]"])

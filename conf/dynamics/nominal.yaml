@@ -14,3 +14,4 @@ push_velocity: null
 push_force: null
 push_duration: 0.2
 push_recovery: null
+ramp: null

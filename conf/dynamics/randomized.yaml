@@ -17,3 +17,5 @@ push_duration: 0.2          # s
 push_recovery: 1.0          # s after each push that the commanded path (eq. 9) follows the pelvis, then goes on from
                             # there: a kick moved the robot, and walking back is not asked (what a kick does to the
                             # path happens within about a second, docs/robustness.md); null: the path goes on regardless
+ramp: null                  # samples [start, end]: nominal draws until start, the ranges above from end, linear
+                            # between (e.g. learn to walk first); null: the full ranges from the first sample

@@ -186,6 +186,12 @@ class SineGaitEnv(gym.Env):
         if now != self.style:
             self.switch(now, self.command)
 
+    def follow_dynamics_strength(self, strength: float) -> None:
+        """Draw later episodes' dynamics `strength` of the way from nominal to the config's ranges
+        (`dynamics.ramp`); pushes and sensor noise scale from now on."""
+        if self._randomizer:
+            self._randomizer.strength = strength
+
     # --- gymnasium API ------------------------------------------------------------------------
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

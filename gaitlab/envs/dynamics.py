@@ -66,7 +66,14 @@ class Randomizer:
         self.dynamics = dynamics
         self.layout = layout
         self.nominal = {name: getattr(model, name).copy() for name in MODEL_FIELDS}
-        self.noise = dynamics.observation_noise * noise_amplitudes(layout, observation_size)
+        self._noise = dynamics.observation_noise * noise_amplitudes(layout, observation_size)
+        # How far each draw goes from the nominal value: 0 nominal, 1 the config's ranges (dynamics.ramp).
+        self.strength = 1.0
+
+    @property
+    def noise(self) -> np.ndarray:
+        """Per observation: the amplitude of its uniform noise now."""
+        return self.strength * self._noise
 
     def unchanged(self) -> Episode:
         """An episode that draws nothing: no offsets, no latency, no push."""
@@ -95,12 +102,16 @@ class Randomizer:
             scale = rng.uniform(*d.gain_scale)
             model.actuator_gainprm[motors, 0] *= scale
             model.actuator_biasprm[motors, 1:3] *= scale
+        if self.strength < 1.0:  # each drawn parameter moved back toward its nominal value
+            for name, values in self.nominal.items():
+                drawn = getattr(model, name)
+                drawn[:] = values + self.strength * (drawn - values)
         if changes_model(d):
             mujoco.mj_setConst(model, data)
         offsets = (rng.uniform(-d.encoder_offset, d.encoder_offset, len(self.layout.joint_qpos))
                    if d.encoder_offset is not None else np.zeros(len(self.layout.joint_qpos)))
         latency = int(rng.integers(d.latency[0], d.latency[1] + 1)) if d.latency is not None else 0
-        return Episode(offsets, latency, self.next_push(0.0, rng))
+        return Episode(self.strength * offsets, round(self.strength * latency), self.next_push(0.0, rng))
 
     def next_push(self, now: float, rng: np.random.Generator) -> float:
         d = self.dynamics
@@ -120,11 +131,11 @@ class Randomizer:
         angle = rng.uniform(0, 2 * math.pi)
         direction = np.array([math.cos(angle), math.sin(angle)])
         if d.push_force is not None:
-            data.xfrc_applied[base, :2] = rng.uniform(*d.push_force) * direction
+            data.xfrc_applied[base, :2] = self.strength * rng.uniform(*d.push_force) * direction
             episode.push_left = d.push_duration
         else:
             start = self.layout.root_qvel.start
-            data.qvel[start:start + 2] += rng.uniform(*d.push_velocity) * direction
+            data.qvel[start:start + 2] += self.strength * rng.uniform(*d.push_velocity) * direction
         if d.push_recovery is not None:
             episode.recovery_until = now + d.push_recovery
         episode.next_push = self.next_push(now, rng)
