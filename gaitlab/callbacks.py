@@ -109,17 +109,16 @@ class FollowSamples(BaseCallback):
     def _on_step(self) -> bool:
         return True
 
-    def _on_training_start(self) -> None:
-        self._follow()  # the episodes begun at SB3's reset, too
+    def follow(self, venv: Any, samples: int) -> None:
+        """Has `venv`'s envs follow the value at `samples`; `learn` calls it before SB3's reset, which
+        begins the first episodes before any callback runs."""
+        value = self.value_at(samples)
+        if value != self._followed:
+            venv.env_method(self.method, value)
+            self._followed = value
 
     def _on_rollout_start(self) -> None:
-        self._follow()
-
-    def _follow(self) -> None:
-        value = self.value_at(self.model.num_timesteps)
-        if value != self._followed:
-            self.training_env.env_method(self.method, value)
-            self._followed = value
+        self.follow(self.training_env, self.model.num_timesteps)
 
 
 class EpisodeLogger(BaseCallback):

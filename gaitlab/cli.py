@@ -120,8 +120,9 @@ def train(
 
         resume, rest = _split_resume(overrides or [])
         if dry_run:
-            cfg = compose(rest) if resume is None else resuming.planned_config(resume, rest)
-            training.check_can_train(cfg)
+            cfg = resuming.planned_config(resume, rest) if resume else compose(rest)
+            if not resume:
+                training.check_can_train(cfg)  # planned_config checks its own
             print(to_yaml(cfg), end="")
             return
         if resume is None:

@@ -60,7 +60,7 @@ def swings(contact: np.ndarray, height: np.ndarray) -> list[slice]:
     unknown.
 
     Args:
-        contact: (n,) whether the foot touches anything at each step.
+        contact: (n,) whether the foot touches the ground at each step.
         height: (n,) the foot's height (m) at each step.
 
     Returns:

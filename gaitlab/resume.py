@@ -35,8 +35,9 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
 
 
 def planned_config(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """The config that `resume` (a run folder) or `branch` (a checkpoint) would train with, checked
-    as they check it; nothing is created or changed."""
+    """The config that `resume` (a run folder) or `branch` (a checkpoint) would train with, with the
+    checks of the config (not of the folders: whether the branch's exists, whether the run is being
+    trained or complete); nothing is created or changed."""
     if Path(path).suffix == ".zip":
         return _branch_config(Path(path), overrides)[1]
     run = open_run(path)

@@ -115,6 +115,8 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "train on the asked style throughout"),
     ("dynamics.ramp", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to draw from "
      "the full ranges throughout"),
+    ("dynamics.ramp", lambda value, cfg: value is None or not cfg.dynamics.is_nominal,
+     "ramps nothing on the nominal model, which draws nothing: give dynamics=randomized (or null)"),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),

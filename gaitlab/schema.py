@@ -149,9 +149,9 @@ class RobotConfig:
     base_body: str = MISSING  # the floating base, the paper's pelvis
     feet: list[str] = MISSING  # foot bodies [left, right]
     foot_height_offset: float = MISSING  # m, subtracted from the height `foot_height_at` measures
-    # "origin": h_foot is the foot body's origin z (the paper's, for Cassie); "sole": the lowest corner of
-    # the foot's collision boxes, so that a foot pitched toe down in swing (the toe scuffing the ground
-    # while the origin is high) is as low as its toe
+    # "origin": h_foot is the foot body's origin z (the paper's, for Cassie); "sole": the lowest point of
+    # the foot's colliding boxes, capsules, spheres and cylinders, so that a foot pitched toe down in swing
+    # (the toe scuffing the ground while the origin is high) is as low as its toe
     foot_height_at: str = "origin"
     motors: list[str] = MISSING  # the actuators the policy drives, in action order
     kp: list[float] = MISSING  # per motor, N m / rad (joint side)
@@ -200,6 +200,18 @@ class DynamicsConfig:
     # samples [start, end]: every draw is nominal until start, then goes linearly further toward the
     # ranges above, reaching them at end (each value nominal + strength x (drawn - nominal)); None: from the start
     ramp: Optional[list[int]] = None
+
+    @property
+    def changes_model(self) -> bool:
+        """Whether episodes draw model parameters, so that each env needs its own copy of the model."""
+        return any(getattr(self, key) is not None
+                   for key in ("friction", "mass_scale", "payload", "com_offset", "damping_scale", "gain_scale"))
+
+    @property
+    def is_nominal(self) -> bool:
+        """Whether nothing is drawn and nothing pushes: the env is the paper's, draw for draw."""
+        return (not self.changes_model and self.encoder_offset is None and self.latency is None
+                and not self.observation_noise and self.push_interval is None)
 
 
 @dataclass

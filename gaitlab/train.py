@@ -141,18 +141,16 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
              f"{end})" if end > cfg.train.total_timesteps else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
           f"{cfg.train.total_timesteps} samples{whole}", file=sys.stderr, flush=True)
+    followers = _followers(cfg)
+    for follower in followers:
+        follower.follow(model.get_env(), model.num_timesteps)
     callbacks = CallbackList([
         EpisodeLogger(episodes, clock, progress),
         # Before the checkpointer and the evaluation: both see the statistics of every rollout learned from.
         *([UpdateObservationStatistics()] if cfg.ppo.normalize_observations else []),
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
-        *([FollowSamples("follow_style", functools.partial(
-            curriculum.style_at, first=config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale),
-            asked=cfg.style, start=cfg.ppo.style_curriculum[0], end=cfg.ppo.style_curriculum[1]))]
-          if cfg.ppo.style_curriculum else []),
-        *([FollowSamples("follow_dynamics_strength", functools.partial(
-            curriculum.fraction, start=cfg.dynamics.ramp[0], end=cfg.dynamics.ramp[1]))] if cfg.dynamics.ramp else []),
+        *followers,
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),
@@ -209,6 +207,21 @@ class ProgressWriter(KVWriter):
     def close(self) -> None:
         pass
 
+
+
+def _followers(cfg: Config) -> list[FollowSamples]:
+    """What the training envs follow as the samples grow: the style curriculum, the dynamics ramp."""
+    followers = []
+    if cfg.ppo.style_curriculum:
+        first = config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
+        start, end = cfg.ppo.style_curriculum
+        followers.append(FollowSamples("follow_style", functools.partial(
+            curriculum.style_at, first=first, asked=cfg.style, start=start, end=end)))
+    if cfg.dynamics.ramp:
+        start, end = cfg.dynamics.ramp
+        followers.append(FollowSamples("follow_dynamics_strength",
+                                       functools.partial(curriculum.fraction, start=start, end=end)))
+    return followers
 
 def _plain(value: Any) -> Any:
     if isinstance(value, (np.floating, np.integer)):

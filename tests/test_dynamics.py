@@ -11,7 +11,6 @@ import pytest
 
 from gaitlab.config import compose
 from gaitlab.envs.biped import SineGaitEnv
-from gaitlab.envs.dynamics import is_nominal
 from gaitlab.errors import ConfigError
 from gaitlab.vec_env import ThreadedVecEnv
 
@@ -20,7 +19,7 @@ RANDOMIZED = ["dynamics=randomized"]
 
 def test_the_default_is_nominal_and_draws_nothing():
     cfg = compose([])
-    assert cfg.dynamics.name == "nominal" and is_nominal(cfg.dynamics)
+    assert cfg.dynamics.name == "nominal" and cfg.dynamics.is_nominal
     assert SineGaitEnv(cfg)._randomizer is None  # tests/test_robots.py: its rollouts are the recorded ones
 
 
@@ -184,15 +183,31 @@ def test_a_ramps_strength_moves_every_draw_from_nominal_to_its_range_with_the_sa
     assert kicked[half] == pytest.approx(kicked[full] / 2)
 
 
-def test_a_ramped_run_trains_on_the_strength_of_its_samples(tmp_path, monkeypatch):
-    from tests.helpers import TINY
+def test_a_ramped_run_draws_each_episode_at_the_strength_of_its_samples_from_the_first(tmp_path, monkeypatch):
+    from gaitlab.envs.dynamics import Randomizer
     from gaitlab.train import train
+    from tests.helpers import TINY
 
-    followed = []
-    monkeypatch.setattr(SineGaitEnv, "follow_dynamics_strength", lambda self, strength: followed.append(strength))
-    train(compose([*RANDOMIZED, *TINY, "dynamics.ramp=[512,1536]", "train.total_timesteps=2048", f"run.root={tmp_path}"]))
-    rollout = compose(TINY).ppo.n_steps * compose(TINY).train.n_envs
-    expected = sorted({min(max((n - 512) / 1024, 0.0), 1.0) for n in range(0, 2048, rollout)})
-    assert sorted(set(followed)) == expected and len(expected) > 2  # once per env and changed rollout
+    strengths = []
+    draw = Randomizer.draw
+    monkeypatch.setattr(Randomizer, "draw", lambda self, *args: strengths.append(self.strength) or draw(self, *args))
+    cfg = compose([*RANDOMIZED, *TINY, "dynamics.ramp=[512,1536]", "train.total_timesteps=2048", f"run.root={tmp_path}"])
+    train(cfg)
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    expected = {min(max((n - 512) / 1024, 0.0), 1.0) for n in range(0, 2048, rollout)}
+    assert strengths[:cfg.train.n_envs] == [0.0] * cfg.train.n_envs  # SB3's first reset: nominal
+    assert set(strengths) == expected and len(expected) > 2
     with pytest.raises(ConfigError, match=r"dynamics.ramp.*must be \[start, end\]"):
         compose([*RANDOMIZED, "dynamics.ramp=[5,5]"])
+    with pytest.raises(ConfigError, match="dynamics.ramp.*ramps nothing on the nominal model"):
+        compose(["dynamics.ramp=[0,5]"])
+
+
+def test_a_push_of_no_strength_leaves_the_commanded_path_on_its_way():
+    env = SineGaitEnv(compose([*RANDOMIZED, "dynamics.push_interval=[1.0,1.0]"]))
+    env.follow_dynamics_strength(0.0)
+    env.reset(seed=0)
+    before = env.pelvis_velocity()[:2].copy()
+    env._randomizer.push(env.data, env._episode_dynamics, 1.0, env.control_period, env.np_random)
+    np.testing.assert_array_equal(env.pelvis_velocity()[:2], before)
+    assert not env._episode_dynamics.recovering(1.0)

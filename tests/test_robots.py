@@ -232,7 +232,7 @@ def test_a_robots_gains_and_clearance_are_checked_and_a_study_shows_its_values_a
                for line in lines)
 
 
-@pytest.mark.parametrize("name", ["berkeley_humanoid", "unitree_h1"])  # a sole box; three capsules
+@pytest.mark.parametrize("name", ["berkeley_humanoid", "booster_t1", "unitree_h1"])  # a box and a cylinder; a box; capsules
 def test_a_humanoids_foot_height_is_its_soles_lowest_point_as_mujoco_measures_it(name):
     from gaitlab.envs.biped import SineGaitEnv
     from gaitlab.envs.robot import foot_ground_distances
@@ -241,15 +241,18 @@ def test_a_humanoids_foot_height_is_its_soles_lowest_point_as_mujoco_measures_it
     assert env.config.robot.foot_height_at == "sole"
     env.reset(seed=0)
     rng = np.random.default_rng(1)
-    for _ in range(3):  # the legs swung to random poses, the base lifted so that neither foot touches
+    for _ in range(20):  # the legs swung, the base tilted up to 0.8 rad and lifted, so that neither foot touches
         qpos = env.layout.home_qpos.copy()
         qpos[env.layout.joint_qpos] += rng.uniform(-0.4, 0.4, env.layout.joint_qpos.size)
-        qpos[env.layout.root_qpos.start + 2] += 0.1
+        axis, angle = np.r_[rng.normal(size=2), 0.0], rng.uniform(-0.8, 0.8)
+        axis /= np.linalg.norm(axis)
+        qpos[env.layout.root_qpos.start + 3:env.layout.root_qpos.stop] = np.r_[np.cos(angle / 2), np.sin(angle / 2) * axis]
+        qpos[env.layout.root_qpos.start + 2] += 0.2
         env.data.qpos[:] = qpos
         mujoco.mj_kinematics(env.model, env.data)
         origin = env.data.xpos[env.layout.foot_bodies, 2]
         np.testing.assert_allclose(env.foot_heights(), foot_ground_distances(env.model, qpos, env.layout), atol=1e-6)
-        assert np.all(env.foot_heights() < origin - 0.01)  # below the foot origins, by how the feet are turned
+        assert np.all(env.foot_heights() < origin)
 
 
 def test_a_humanoid_run_saved_before_soles_keeps_its_origin_heights_and_a_bad_point_is_refused(tmp_path):
@@ -261,3 +264,20 @@ def test_a_humanoid_run_saved_before_soles_keeps_its_origin_heights_and_a_bad_po
     assert (config.load(path).robot.foot_height_at, config.load(path).robot.foot_height_offset) == ("origin", 0.0505)
     with pytest.raises(ConfigError, match="robot.foot_height_at.*origin, sole"):
         compose([*BERKELEY, "robot.foot_height_at=toe"])
+
+
+@pytest.mark.parametrize("name", ["berkeley_humanoid", "unitree_h1"])  # a box and a cylinder; capsules
+def test_each_sole_shapes_lowest_point_is_its_distance_to_the_ground_in_any_orientation(name):
+    from gaitlab.envs.biped import SineGaitEnv
+    from gaitlab.envs.robot import _lowest_point
+
+    env = SineGaitEnv(compose([f"robot={name}"]))
+    model, data, floor = env.model, env.data, env.model.geom("floor").id
+    rng = np.random.default_rng(2)
+    for _ in range(10):  # the whole robot turned every way, 3 m up
+        quaternion = rng.normal(size=4)
+        data.qpos[env.layout.root_qpos] = np.r_[0.0, 0.0, 3.0, quaternion / np.linalg.norm(quaternion)]
+        mujoco.mj_kinematics(model, data)
+        for geom in np.concatenate(env.layout.sole_geoms):
+            distance = mujoco.mj_geomDistance(model, data, int(geom), floor, 10.0, None)
+            assert _lowest_point(model, data, np.array([geom])) == pytest.approx(distance, abs=1e-6)

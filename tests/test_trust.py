@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 
 from gaitlab import plots, runs
-from gaitlab.config import compose, load, save
+from gaitlab.config import compose, load, save, to_yaml
 from gaitlab.errors import ConfigError, RunFolderError
 from gaitlab.evaluate import evaluate
-from gaitlab.resume import resume
+from gaitlab.resume import planned_config, resume
 from gaitlab.train import run_name, train
 from tests.helpers import TINY
 
@@ -64,12 +64,18 @@ def test_a_resume_that_would_change_the_experiment_is_refused_and_points_to_bran
 
 
 def test_every_start_and_resume_is_in_the_history_with_what_it_changed(checkpointed):
+    before = _logs(checkpointed)
+    planned = planned_config(checkpointed.root, ["train.total_timesteps=1536", "train.eval_every=0"])  # --dry-run's
+    assert _logs(checkpointed) == before and (planned.train.total_timesteps, planned.train.eval_every) == (1536, 0)
+    with pytest.raises(ConfigError, match="style.clearance: a resume continues the same experiment"):
+        planned_config(checkpointed.root, ["style.clearance=0.2"])
     resume(checkpointed.root, ["train.total_timesteps=1536", "train.eval_every=0"])
     history = runs.read_history(checkpointed)
     assert [entry["event"] for entry in history] == ["train", "resume"]
     assert history[1]["timesteps"] == 1024
     assert history[1]["changed"] == {"train.total_timesteps": [1024, 1536]}
     assert load(checkpointed.config).train.total_timesteps == 1536
+    assert to_yaml(load(checkpointed.config)) == to_yaml(planned)
 
 
 def test_generated_run_names_hold_the_seed_and_overrides_and_never_collide(tmp_path):

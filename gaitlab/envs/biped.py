@@ -15,7 +15,7 @@ import numpy as np
 from gaitlab import conditioning, reference, reward
 from gaitlab.config import compose
 from gaitlab.envs import observation
-from gaitlab.envs.dynamics import Randomizer, changes_model, is_nominal
+from gaitlab.envs.dynamics import Randomizer
 from gaitlab.envs.renderer import open_renderer
 from gaitlab.envs.robot import INSTABILITY_WARNINGS, RobotLayout, build_model, foot_heights, instability_count
 from gaitlab.schema import STYLE_KEYS, Config, StyleConfig, is_range
@@ -58,7 +58,7 @@ class SineGaitEnv(gym.Env):
         self.config = config if config is not None else compose(overrides or [])
         cfg = self.config
         self.model = model if model is not None else build_model(cfg.robot, cfg.sim)
-        if changes_model(cfg.dynamics):  # each env draws its own physics (gaitlab.envs.dynamics)
+        if cfg.dynamics.changes_model:  # each env draws its own physics (gaitlab.envs.dynamics)
             self.model = copy.deepcopy(self.model)
         self.data = mujoco.MjData(self.model)
         self.layout = RobotLayout.of(self.model, cfg.robot)
@@ -79,7 +79,7 @@ class SineGaitEnv(gym.Env):
         # Unbounded in fact; the largest float32 instead of inf keeps Gymnasium's checker quiet.
         bound = np.finfo(np.float32).max
         self.observation_space = gym.spaces.Box(-bound, bound, (observation.observation_size(cfg),), np.float32)
-        self._randomizer = (None if is_nominal(cfg.dynamics)
+        self._randomizer = (None if cfg.dynamics.is_nominal
                             else Randomizer(cfg.dynamics, self.model, self.layout, observation.observation_size(cfg)))
         self._episode_dynamics = self._randomizer.unchanged() if self._randomizer else None  # until the first reset
         self._target = np.zeros(3)

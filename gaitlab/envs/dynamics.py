@@ -19,19 +19,6 @@ NOISE = {"height": 0.05, "quaternion": 0.05, "joint_position": 0.01, "linear_vel
 # The model arrays that a draw changes, restored from the nominal copy before each draw.
 MODEL_FIELDS = ("geom_friction", "body_mass", "body_inertia", "body_ipos", "dof_damping", "actuator_gainprm",
                 "actuator_biasprm")
-MODEL_KEYS = ("friction", "mass_scale", "payload", "com_offset", "damping_scale", "gain_scale")
-
-
-def changes_model(dynamics: DynamicsConfig) -> bool:
-    """Whether episodes draw model parameters, so that each env needs its own copy of the model."""
-    return any(getattr(dynamics, key) is not None for key in MODEL_KEYS)
-
-
-def is_nominal(dynamics: DynamicsConfig) -> bool:
-    """Whether nothing is drawn and nothing pushes: the env is the paper's, draw for draw."""
-    return (not changes_model(dynamics) and dynamics.encoder_offset is None and dynamics.latency is None
-            and not dynamics.observation_noise and dynamics.push_interval is None)
-
 
 def noise_amplitudes(layout: RobotLayout, size: int) -> np.ndarray:
     """Per observation (of `size`): its channel's NOISE amplitude; 0 for the phase, the command and what follows."""
@@ -106,7 +93,7 @@ class Randomizer:
             for name, values in self.nominal.items():
                 drawn = getattr(model, name)
                 drawn[:] = values + self.strength * (drawn - values)
-        if changes_model(d):
+        if d.changes_model:
             mujoco.mj_setConst(model, data)
         offsets = (rng.uniform(-d.encoder_offset, d.encoder_offset, len(self.layout.joint_qpos))
                    if d.encoder_offset is not None else np.zeros(len(self.layout.joint_qpos)))
@@ -136,6 +123,6 @@ class Randomizer:
         else:
             start = self.layout.root_qvel.start
             data.qvel[start:start + 2] += self.strength * rng.uniform(*d.push_velocity) * direction
-        if d.push_recovery is not None:
+        if d.push_recovery is not None and self.strength > 0:  # a push of no strength moved nothing
             episode.recovery_until = now + d.push_recovery
         episode.next_push = self.next_push(now, rng)

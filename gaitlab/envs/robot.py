@@ -141,7 +141,7 @@ class RobotLayout:
     motor_actuators: np.ndarray  # actuator ids in action order
     held_actuators: np.ndarray  # every other actuator, held at the standing pose
     held_targets: np.ndarray  # their joints' standing positions (ctrl is the joint-side target)
-    foot_geoms: tuple[frozenset, frozenset]  # collision geoms of each foot body
+    foot_geoms: tuple[frozenset, frozenset]  # every geom of each foot body (what touches the ground)
     ground_geoms: frozenset  # the world body's geoms: what a foot stands on
     sole_geoms: tuple[np.ndarray, np.ndarray]  # each foot's geoms that robot.foot_height_at=sole measures
     home_qpos: np.ndarray
@@ -165,11 +165,16 @@ class RobotLayout:
             if joint_id >= 0:
                 adr = model.jnt_qposadr[joint_id]
                 home[adr:adr + len(values)] = values
-        soles = tuple(_sole_geoms(model, foot) for foot in feet)
-        bare = [name for name, geoms in zip(robot.feet, soles) if not geoms.size]
-        if robot.foot_height_at == "sole" and bare:
-            raise ModelLoadError(f"robot.foot_height_at=sole: foot body {bare[0]} has no colliding box, capsule or "
-                                 "sphere to measure its sole by; use robot.foot_height_at=origin")
+        soles = tuple(_colliding_geoms(model, foot) for foot in feet)
+        if robot.foot_height_at == "sole":
+            for name, geoms in zip(robot.feet, soles):
+                other = [mujoco.mjtGeom(model.geom_type[g]).name[7:].lower() for g in geoms
+                         if model.geom_type[g] not in SOLE_SHAPES]
+                problem = (f"collides with a {other[0]}, whose lowest point is not measured" if other
+                           else None if geoms.size else "has no colliding geom")
+                if problem:
+                    raise ModelLoadError(f"robot.foot_height_at=sole: foot body {name} {problem} (a sole is measured on "
+                                         "boxes, capsules, spheres and cylinders); use robot.foot_height_at=origin")
         held = np.array(sorted(set(range(model.nu)) - {model.actuator(name).id for name in robot.motors}), dtype=int)
         return cls(
             pelvis_body=pelvis,
@@ -213,25 +218,27 @@ def foot_heights(model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout
     return np.array([_lowest_point(model, data, geoms) for geoms in layout.sole_geoms]) - robot.foot_height_offset
 
 
-# Shapes whose lowest point is a closed form of the pose: the centre less, along each of the geom's
-# axes, its extent times that axis' vertical component (a capsule's and a sphere's radius all the way).
-SOLE_SHAPES = (mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_SPHERE)
+# Shapes whose lowest point is a closed form of the pose. Below its centre: a box, each half size times
+# the vertical part of its axis; a sphere, its radius; a capsule, its half length times its axis' vertical
+# part and its radius; a cylinder, the same half length and its radius times the horizontal part.
+SOLE_SHAPES = tuple(int(shape) for shape in (mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                             mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CYLINDER))
 
 
 def _lowest_point(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> float:
     axes_z = np.abs(data.geom_xmat[geoms].reshape(-1, 3, 3)[:, 2, :])  # row 2: each axis' vertical part
     size, shape = model.geom_size[geoms], model.geom_type[geoms]
     box = shape == mujoco.mjtGeom.mjGEOM_BOX
-    extent = np.where(box[:, None], axes_z * size, 0.0).sum(axis=1)
-    capsule = shape == mujoco.mjtGeom.mjGEOM_CAPSULE
-    extent += np.where(capsule, axes_z[:, 2] * size[:, 1], 0.0) + np.where(box, 0.0, size[:, 0])
+    cylinder = shape == mujoco.mjtGeom.mjGEOM_CYLINDER
+    rounded = (shape == mujoco.mjtGeom.mjGEOM_CAPSULE) | cylinder | (shape == mujoco.mjtGeom.mjGEOM_SPHERE)
+    along = np.where(rounded & (shape != mujoco.mjtGeom.mjGEOM_SPHERE), axes_z[:, 2] * size[:, 1], 0.0)
+    across = np.where(cylinder, np.sqrt(np.clip(1.0 - axes_z[:, 2] ** 2, 0.0, 1.0)), 1.0) * size[:, 0]
+    extent = np.where(box, (axes_z * size).sum(axis=1), along + across)
     return float(np.min(data.geom_xpos[geoms, 2] - extent))
 
 
-def _sole_geoms(model: mujoco.MjModel, body: int) -> np.ndarray:
-    """A foot's colliding geoms of the SOLE_SHAPES."""
-    return np.flatnonzero((model.geom_bodyid == body) & np.isin(model.geom_type, SOLE_SHAPES)
-                          & ((model.geom_contype != 0) | (model.geom_conaffinity != 0)))
+def _colliding_geoms(model: mujoco.MjModel, body: int) -> np.ndarray:
+    return np.flatnonzero((model.geom_bodyid == body) & ((model.geom_contype != 0) | (model.geom_conaffinity != 0)))
 
 
 GROUND_PROBE_RANGE = 1.0  # m: farther than this, a foot counts as nowhere near the ground
