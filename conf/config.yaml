@@ -32,7 +32,7 @@ train:
   threads: null                # physics threads; null = all cores
   torch_threads: 1             # PPO update threads; null = all cores. 2 is ~25% faster on an idle
                                # machine and many times slower on a busy one (docs/performance.md)
-  checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096)
+  checkpoint_every: 204800     # samples between checkpoints (50 updates of 4096); the newest 3 are kept
   eval_every: 262144           # samples between evaluations during training (eval.csv, best/); 0 = none
   eval_episodes_during: 5      # deterministic episodes per evaluation during training
   stop_after_in_style: null    # K: end the run once K evaluations in a row walked in style; null = never

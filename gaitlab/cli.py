@@ -94,8 +94,8 @@ def _reported_errors() -> Iterator[None]:
 def _split_resume(overrides: list[str]) -> tuple[Optional[str], list[str]]:
     resume = [o.split("=", 1)[1] for o in overrides if o.startswith("resume=")]
     rest = [o for o in overrides if not o.startswith("resume=")]
-    if len(resume) > 1:
-        raise GaitlabError("resume= given more than once")
+    if len(resume) > 1 or resume and not resume[0]:
+        raise GaitlabError("resume= given more than once" if len(resume) > 1 else "resume= needs a run folder or a checkpoint")
     return (resume[0] if resume else None), rest
 
 
@@ -121,8 +121,7 @@ def train(
         resume, rest = _split_resume(overrides or [])
         if dry_run:
             cfg = resuming.planned_config(resume, rest) if resume else compose(rest)
-            if not resume:
-                training.check_can_train(cfg)  # planned_config checks its own
+            training.check_can_train(cfg)  # a new run's (planned_config has checked a resume's)
             print(to_yaml(cfg), end="")
             return
         if resume is None:

@@ -11,6 +11,8 @@ observations (any observation normalization is inside it, gaitlab/normalization.
 
 from __future__ import annotations
 
+import itertools
+
 import hashlib
 import io
 import json
@@ -97,8 +99,17 @@ def check_fits(policy: ActorCriticPolicy, cfg: Config) -> None:
         parts.append(f"{PATH_OFFSET_SIZE} of the path offset (task.observe_path_offset=true)")
     if cfg.task.observe_last_action:
         parts.append(f"{len(cfg.robot.motors)} of the last action (task.observe_last_action=true)")
-    raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given} ({', '.join(parts)}): "
-                      "a policy runs only on the robot, and with the style, path and action observations, it was trained with")
+    off = [(f"{key}=true", size) for key, on, size in (
+        ("style.observed", cfg.style.observed, STYLE_OBSERVATION_SIZE),
+        ("task.observe_path_offset", cfg.task.observe_path_offset, PATH_OFFSET_SIZE),
+        ("task.observe_last_action", cfg.task.observe_last_action, len(cfg.robot.motors))) if not on]
+    # The parts this config leaves off that make up the difference exactly, if any do.
+    missing = next((keys for count in range(1, len(off) + 1) for keys in itertools.combinations(off, count)
+                    if sum(size for _, size in keys) == wanted - given), ())
+    hint = f"; the policy's {wanted - given} more may be {' and '.join(key for key, _ in missing)}" if missing else ""
+    raise ConfigError(f"the policy observes {wanted} values, the env of this config gives {given} ({', '.join(parts)}"
+                      f"{hint}): a policy runs only on the robot, and with the style, path and action observations, "
+                      "it was trained with")
 
 
 def save_policy(policy: ActorCriticPolicy, path: Path, timesteps: int) -> None:

@@ -14,6 +14,7 @@ import gaitlab
 from gaitlab import config as config_module
 from gaitlab.callbacks import best_timesteps
 from gaitlab.config import override_key
+from gaitlab.envs.observation import observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
 from gaitlab.runs import (COMPLETED, INTERRUPTED, RunPaths, append_history, being_trained, checkpoint_path,
                           checkpoint_timesteps, checkpoints, command_line, create_run_folder, open_run, read_csv,
@@ -35,13 +36,21 @@ def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Run
 
 
 def planned_config(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """The config that `resume` (a run folder) or `branch` (a checkpoint) would train with, with the
-    checks of the config (not of the folders: whether the branch's exists, whether the run is being
-    trained or complete); nothing is created or changed."""
+    """The config that `resume` (a run folder) or `branch` (a checkpoint) would train with, refused
+    as they would refuse it (taking the newest checkpoint to be readable); nothing is created or changed."""
     if Path(path).suffix == ".zip":
-        return _branch_config(Path(path), overrides)[1]
+        _, cfg, _ = _branch_config(Path(path), overrides)
+        if (Path(cfg.run.root) / cfg.run.name).exists():
+            raise RunFolderError(f"{Path(cfg.run.root) / cfg.run.name} already exists; pick another run.name")
+        return cfg
     run = open_run(path)
-    return _resume_config(run, overrides)[1]
+    before, cfg, changed = _resume_config(run, overrides)
+    status = read_status(run)
+    if being_trained(run):
+        raise RunFolderError(f"{run.root} is still being trained by process {status['pid']}")
+    found = checkpoints(run)
+    _check_can_go_on(run, status, found[-1][0] if found else 0, before, cfg, changed)
+    return cfg
 
 
 def _resume_config(run: RunPaths, overrides) -> tuple[Config, Config, dict]:
@@ -163,6 +172,12 @@ def _branch_config(checkpoint: Path, overrides) -> tuple[RunPaths, Config, int]:
     if timesteps >= cfg.train.total_timesteps:
         raise RunFolderError(f"{checkpoint}: already has {timesteps} of train.total_timesteps="
                              f"{cfg.train.total_timesteps}; give the branch a larger train.total_timesteps")
+    observed, observes = observation_size(trained), observation_size(cfg)
+    if observed != observes:
+        raise ConfigError(f"{' '.join(overrides)}: the checkpoint's policy observes {observed} values and this "
+                          f"config's env gives {observes} (style.observed, task.observe_path_offset and "
+                          "task.observe_last_action add to them); a branch keeps the policy: train a new run from "
+                          f"scratch instead (the source's command is in {source.root / 'command.txt'})")
     check_can_train(cfg)
     return source, cfg, timesteps
 
@@ -259,7 +274,12 @@ def _check_same_robot(trained: Config, overrides) -> None:
 
 
 def _branch_command(run: RunPaths, overrides) -> str:
-    """The command that branches a new run from `run`'s newest checkpoint with `overrides`."""
+    """The command that branches a new run from `run`'s newest checkpoint with `overrides`, and a
+    larger budget where the checkpoint is at the run's."""
     found = checkpoints(run)
     start = found[-1][1] if found else f"{run.root}/checkpoints/step_<N>.zip (it has no checkpoint yet)"
-    return " ".join(["gaitlab train", f"resume={start}", *overrides])
+    budget = []
+    if found and not any(override_key(o) == "train.total_timesteps" for o in overrides):
+        if found[-1][0] >= config_module.load(run.config).train.total_timesteps:
+            budget = [f"train.total_timesteps=<more than {found[-1][0]}>"]
+    return " ".join(["gaitlab train", f"resume={start}", *overrides, *budget])

@@ -65,6 +65,11 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "must be > 0 for every motor (N m), or null for the motors' ctrlrange"),
     *((f"robot.{key}", lambda value, cfg: value >= 0, "must be >= 0") for key in ("held_kp", "held_kd")),
     ("robot.foot_height_at", lambda value, cfg: value in FOOT_HEIGHT_POINTS, f"must be one of {', '.join(FOOT_HEIGHT_POINTS)}"),
+    # A sole rests within 3 mm of the ground on every robot here; an origin's offset (0.03-0.07 m)
+    # left on a sole would read every foot as that far below the ground.
+    ("robot.foot_height_offset", lambda value, cfg: cfg.robot.foot_height_at != "sole" or abs(value) <= 0.01,
+     "must be within 0.01 m of 0 with robot.foot_height_at=sole (the sole's own resting height): give "
+     "robot.foot_height_offset=0 with it"),
     ("robot.action_limit", _positive, "must be > 0 (rad: the largest PD target offset an action gives)"),
     *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
     ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
@@ -117,6 +122,9 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "the full ranges throughout"),
     ("dynamics.ramp", lambda value, cfg: value is None or not cfg.dynamics.is_nominal,
      "ramps nothing on the nominal model, which draws nothing: give dynamics=randomized (or null)"),
+    ("dynamics.ramp", lambda value, cfg: value is None or value[1] <= cfg.train.total_timesteps,
+     lambda cfg: f"must end by train.total_timesteps ({cfg.train.total_timesteps}), or training never meets the "
+                 "full ranges"),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),

@@ -112,4 +112,8 @@ def test_a_policy_on_another_robot_or_observation_is_one_line_naming_the_parts(t
         policies.check_fits(policy, config.compose(["style=range", "task.observe_path_offset=true"]))
     with pytest.raises(ConfigError, match=r"gives 53 \(43 of robot=cassie, 10 of the last action"):
         policies.check_fits(policy, config.compose(["task.observe_last_action=true"]))
+    with pytest.raises(ConfigError, match=r"gives 41 \(41 of robot=cassie; the policy's 2 more may be "
+                                          r"task.observe_path_offset=true\): a policy"):  # one joint fewer observed
+        policies.check_fits(policy, config.compose(["robot.observed_joints=" + "[" + ",".join(
+            config.compose([]).robot.observed_joints[:-1]) + "]"]))
     policies.check_fits(policy, config.compose([]))

@@ -264,6 +264,8 @@ def test_a_humanoid_run_saved_before_soles_keeps_its_origin_heights_and_a_bad_po
     assert (config.load(path).robot.foot_height_at, config.load(path).robot.foot_height_offset) == ("origin", 0.0505)
     with pytest.raises(ConfigError, match="robot.foot_height_at.*origin, sole"):
         compose([*BERKELEY, "robot.foot_height_at=toe"])
+    with pytest.raises(ConfigError, match="robot.foot_height_offset.*within 0.01 m of 0 with robot.foot_height_at=sole"):
+        compose(["robot.foot_height_at=sole"])  # Cassie's origin offset, 0.055 m, left on its sole
 
 
 @pytest.mark.parametrize("name", ["berkeley_humanoid", "unitree_h1"])  # a box and a cylinder; capsules

@@ -56,11 +56,26 @@ def test_a_resume_that_would_change_the_experiment_is_refused_and_points_to_bran
                                           rf"gaitlab train resume={newest} style.clearance=0.2 train.total_timesteps=2048$"):
         resume(checkpointed.root, ["style.clearance=0.2", "train.total_timesteps=2048"])
     with pytest.raises(ConfigError, match=r"^style=clearance_0.20: a resume .* keeps its config groups; .*"
-                                          rf"gaitlab train resume={newest} style=clearance_0.20$"):
+                                          rf"gaitlab train resume={newest} style=clearance_0.20 "
+                                          r"train.total_timesteps=<more than 1024>$"):  # the run is at its budget
         resume(checkpointed.root, ["style=clearance_0.20"])
     with pytest.raises(ConfigError, match="ppo.learning_rate"):
         resume(checkpointed.root, ["ppo.learning_rate=1e-4"])
     assert _logs(checkpointed) == before
+
+
+def test_a_branch_that_changes_the_observation_is_refused_before_anything_is_made(checkpointed):
+    from gaitlab.resume import branch
+
+    newest = runs.checkpoints(checkpointed)[-1][1]
+    for attempt in (planned_config, branch):
+        with pytest.raises(ConfigError, match=r"task.observe_last_action=true train.total_timesteps=2048: the "
+                                              r"checkpoint's policy observes 43 values and this config's env gives 53"):
+            attempt(newest, ["task.observe_last_action=true", "train.total_timesteps=2048"])
+    assert sorted(path.name for path in checkpointed.root.parent.iterdir()) == ["c"]
+    shutil.rmtree(checkpointed.checkpoints)  # a run as the repository keeps it: its dry run is refused as its resume
+    with pytest.raises(RunFolderError, match="is complete at 1024 samples and it keeps no readable checkpoint"):
+        planned_config(checkpointed.root, ["train.total_timesteps=2048"])
 
 
 def test_every_start_and_resume_is_in_the_history_with_what_it_changed(checkpointed):
