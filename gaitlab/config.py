@@ -433,6 +433,8 @@ def _omegaconf_message(error: OmegaConfBaseException) -> str:
                  or re.fullmatch(r"Value '(.*)' is not a valid (bool) \(type \w+\)", message))
     if key and "is not a ListConfig" in message:  # a number or a word where a list belongs
         return f"{key}: must be a list, written [a, b, ...]"
+    if key and re.fullmatch(r"Incompatible value 'None' for field of type '\w+'", message):  # null for a value
+        return f"{key}=null: must be given (this key has no null)"
     if key and converted and converted[2] in CONVERSIONS:  # "train.seed=1.5: must be an integer", as RULES say it
         value, allowed = converted[1], CONVERSIONS[converted[2]]
         whole = re.fullmatch(r"(-?\d+)\.0", value) if converted[2] == "Integer" else None

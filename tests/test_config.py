@@ -114,6 +114,7 @@ def test_fields_are_overridable_and_typed():
     ("ablation=normalization", "ablation=normalization: unknown option; ablation has: no_imitation, none, unnormalized "
                                "(ablation=normalization is a study: gaitlab sweep ablation=normalization)"),
     ("dynamics.friction=0.5", "dynamics.friction: must be a list, written [a, b, ...]"),
+    ("robot.foot_height_at=null", "robot.foot_height_at=null: must be given (this key has no null)"),
 ])
 def test_bad_input_is_one_line_naming_the_key(override, fragment):
     with pytest.raises(ConfigError) as error:
