@@ -101,9 +101,10 @@ class FollowSamples(BaseCallback):
     strength (`dynamics.ramp`). `method` is the envs' method that takes it; evaluations keep the
     asked style and the nominal model."""
 
-    def __init__(self, method: str, value_at: Callable[[int], Any]):
+    def __init__(self, method: str, value_at: Callable[[int], Any], progress: Progress | None = None,
+                 note: Callable[[Any], str] = lambda value: ""):
         super().__init__()
-        self.method, self.value_at = method, value_at
+        self.method, self.value_at, self.progress, self.note = method, value_at, progress, note
         self._followed: Any = None
 
     def _on_step(self) -> bool:
@@ -116,6 +117,8 @@ class FollowSamples(BaseCallback):
         if value != self._followed:
             venv.env_method(self.method, value)
             self._followed = value
+            if self.progress:
+                self.progress.training(self.note(value))
 
     def _on_rollout_start(self) -> None:
         self.follow(self.training_env, self.model.num_timesteps)

@@ -141,7 +141,7 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
              f"{end})" if end > cfg.train.total_timesteps else "")
     print(f"gaitlab: {'resuming' if model.num_timesteps else 'training'} {run.root} at {model.num_timesteps} of "
           f"{cfg.train.total_timesteps} samples{whole}", file=sys.stderr, flush=True)
-    followers = _followers(cfg)
+    followers = _followers(cfg, progress)
     for follower in followers:
         follower.follow(model.get_env(), model.num_timesteps)
     callbacks = CallbackList([
@@ -209,8 +209,9 @@ class ProgressWriter(KVWriter):
 
 
 
-def _followers(cfg: Config) -> list[FollowSamples]:
-    """What the training envs follow as the samples grow: the style curriculum, the dynamics ramp."""
+def _followers(cfg: Config, progress: Progress) -> list[FollowSamples]:
+    """What the training envs follow as the samples grow: the style curriculum, the dynamics ramp (its
+    strength on the progress line until it is whole)."""
     followers = []
     if cfg.ppo.style_curriculum:
         first = config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
@@ -220,7 +221,8 @@ def _followers(cfg: Config) -> list[FollowSamples]:
     if cfg.dynamics.ramp:
         start, end = cfg.dynamics.ramp
         followers.append(FollowSamples("follow_dynamics_strength",
-                                       functools.partial(curriculum.fraction, start=start, end=end)))
+                                       functools.partial(curriculum.fraction, start=start, end=end), progress,
+                                       lambda strength: f"randomization at {strength:.0%}" if strength < 1 else ""))
     return followers
 
 def _plain(value: Any) -> Any:

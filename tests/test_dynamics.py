@@ -213,3 +213,24 @@ def test_a_push_of_no_strength_leaves_the_commanded_path_on_its_way():
     env._randomizer.push(env.data, env._episode_dynamics, 1.0, env.control_period, env.np_random)
     np.testing.assert_array_equal(env.pelvis_velocity()[:2], before)
     assert not env._episode_dynamics.recovering(1.0)
+
+
+def test_a_ramps_strength_is_on_the_progress_line_until_it_is_whole():
+    import io
+
+    from gaitlab.progress import Progress
+    from gaitlab.train import _followers
+
+    class Envs:
+        def __init__(self):
+            self.calls = []
+
+        def env_method(self, method, value):
+            self.calls.append((method, value))
+
+    bar, envs = Progress(1000, stream=io.StringIO()), Envs()
+    [ramp] = _followers(compose([*RANDOMIZED, "dynamics.ramp=[100,300]", "ppo.style_curriculum=null"]), bar)
+    ramp.follow(envs, 200)
+    assert envs.calls == [("follow_dynamics_strength", 0.5)] and ", randomization at 50%" in bar.line()
+    ramp.follow(envs, 300)
+    assert envs.calls[-1] == ("follow_dynamics_strength", 1.0) and "randomization" not in bar.line()
