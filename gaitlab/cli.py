@@ -122,7 +122,8 @@ def train(
         if dry_run:
             cfg = resuming.planned_config(resume, rest) if resume else compose(rest)
             training.check_can_train(cfg)  # a new run's (planned_config has checked a resume's)
-            print(to_yaml(cfg), end="")
+            folder = Path(cfg.run.root) / (cfg.run.name or training.run_name(cfg))  # a new name ends in the time
+            print(f"{to_yaml(cfg)}# the run's folder: {folder}")
             return
         if resume is None:
             run = training.train(compose(rest))

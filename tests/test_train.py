@@ -396,6 +396,7 @@ def test_cli_train_dry_run_prints_the_config_and_creates_nothing(tmp_path):
     assert result.exit_code == 0, result.output
     (tmp_path / "config.yaml").write_text(result.stdout)
     assert load(tmp_path / "config.yaml") == compose(["style=clearance_0.20", f"run.root={tmp_path / 'runs'}"])
+    assert result.stdout.splitlines()[-1].startswith(f"# the run's folder: {tmp_path / 'runs'}/clearance_0.20-forward-none-seed0-")
     assert not (tmp_path / "runs").exists()
 
 
