@@ -175,7 +175,9 @@ class Every:
 
 
 class Checkpointer(BaseCallback):
-    """Calls `save` every `every` samples (at the start of a rollout, so a checkpoint holds whole updates)."""
+    """Calls `save` every `every` samples (at the start of a rollout, so a checkpoint holds whole updates).
+    The checkpoint that an interrupt saves (`gaitlab.train.learn`) may fall within a rollout: its
+    samples so far are counted, not learned from."""
 
     def __init__(self, save: Callable[[], None], every: int):
         super().__init__()
