@@ -61,7 +61,8 @@ robot:
   feet:
   - ll_faa
   - lr_faa
-  foot_height_offset: 0.0505
+  foot_height_offset: 0.0
+  foot_height_at: sole
   motors:
   - LL_HR
   - LL_HAA
@@ -187,6 +188,7 @@ dynamics:
   push_velocity: null
   push_force: null
   push_duration: 0.2
+  push_recovery: null
 task:
   episode_steps: 600
   tracking_radius: 0.6
@@ -211,4 +213,4 @@ train:
   tensorboard: false
 run:
   name: berkeley_humanoid-forward-seed0
-  root: assets/robots
+  root: assets/robots/sole
