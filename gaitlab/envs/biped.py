@@ -135,8 +135,9 @@ class SineGaitEnv(gym.Env):
         return loads / self._weight
 
     def _ground_contacts(self) -> tuple[list[int], list[int]]:
-        """[left, right]: indices of the contacts between each foot and the ground. A foot that
-        brushes the other leg mid-swing (the Berkeley Humanoid's do) has not touched down."""
+        """[left, right]: indices of the contacts between each foot and the ground (the world body's
+        geoms). A foot that touches the robot's own links (Cassie's can touch the other leg) has not
+        touched down."""
         found: tuple[list[int], list[int]] = ([], [])
         ground = self.layout.ground_geoms
         contacts = self.data.contact
