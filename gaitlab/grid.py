@@ -1,13 +1,14 @@
 """A conditioned policy evaluated over a grid of styles and commands: RUN/eval/grid.csv.
 
-Each grid point is the run's config with fixed values (`style.clearance=...` etc.), loaded as
-`gaitlab eval RUN KEY=VALUE ...` loads it, and evaluated in a few deterministic episodes. The grid
+Each grid point is the run's config with fixed values (`style.clearance=...` etc.), the config that
+`gaitlab eval RUN KEY=VALUE ...` loads, and evaluated in a few deterministic episodes. The grid
 holds the paper's values and their midpoints; `random_points` draws points off it, anywhere in the
 run's ranges, and `goals` measures the any-style goals (docs/conditioning.md) on either table.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import sys
@@ -22,6 +23,7 @@ from gaitlab import conditioning, criteria, metrics
 from gaitlab import config as config_module
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
+from gaitlab.rules import validate
 from gaitlab.runs import EVAL_GRID, EVAL_GRID_SOURCE, EVAL_OFF_GRID, open_run, write_atomic
 from gaitlab.schema import COMMAND_KEYS, STYLE_KEYS, Config, bounds, is_range, ranged
 
@@ -74,6 +76,20 @@ def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, floa
     return points
 
 
+def at_point(cfg: Config, point: dict[str, float]) -> Config:
+    """`cfg` with a point's values (keyed like `grid_points`), validated: the config that loading the
+    run with the point's ``key=value`` overrides gives, without its YAML and OmegaConf round trip
+    (about 0.3 s a point)."""
+    sections = {}
+    for dotted, value in point.items():
+        section, key = dotted.split(".")
+        sections.setdefault(section, {})[key] = float(value)
+    cfg = dataclasses.replace(cfg, **{section: dataclasses.replace(getattr(cfg, section), **values)
+                                      for section, values in sections.items()})
+    validate(cfg)
+    return cfg
+
+
 @dataclass
 class GridEvaluation:
     """What `evaluate_grid` measured: the table, where it wrote grid.csv, and the goals on the table."""
@@ -112,6 +128,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)
     trained = config_module.load(paths.config)
+    nominal = config_module.load(paths.config, config_module.on_nominal_model([]), allow_groups=True)
     policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     if not ranged(trained.style) and not ranged(trained.command):
@@ -122,8 +139,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
     rows = []
     try:
         for number, point in enumerate(points, 1):
-            cfg = config_module.load(paths.config, config_module.on_nominal_model([f"{key}={value}" for key, value in point.items()]),
-                                     allow_groups=True)
+            cfg = at_point(nominal, point)
             env = SineGaitEnv(cfg, model=model)
             try:
                 result = metrics.summarize(rollouts(cfg, policy, range(episodes), env, show_progress=False))

@@ -15,6 +15,8 @@ variant at the first seeds.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -143,15 +145,16 @@ def expand(study: Study, overrides: tuple[str, ...] = (), seeds: Optional[int] =
 def compose_jobs(jobs: list[Job]) -> dict[str, Config]:
     """Every job's validated config, by job name: a bad override fails here, before anything runs.
 
-    Hydra composes once per variant; the seeds are then set on the typed config (much faster).
+    Hydra composes once per variant; each seed's job is then a copy of it with its `train.seed` (a
+    seed needs no validation, and a copy keeps the jobs' configs independent).
     """
     configs: dict[str, Config] = {}
     by_variant: dict[str, Config] = {}
     for job in jobs:
         if job.variant not in by_variant:
             by_variant[job.variant] = config_module.compose(job.overrides)
-        base = config_module.to_container(by_variant[job.variant])
-        configs[job.name] = config_module.from_container(base, [f"train.seed={job.seed}"])
+        cfg = copy.deepcopy(by_variant[job.variant])
+        configs[job.name] = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=job.seed))
     return configs
 
 

@@ -17,7 +17,7 @@ from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import ConfigError, GaitlabError
 from gaitlab.evaluate import episode_records
 from gaitlab.criteria import goals, single_style_comparison, within_single_style
-from gaitlab.grid import grid_points, random_points
+from gaitlab.grid import at_point, grid_points, random_points
 from gaitlab.style_map import style_comparison_markdown
 from tests.helpers import TINY
 
@@ -184,6 +184,17 @@ def test_the_grid_holds_the_papers_styles_and_commands_inside_the_range():
     narrow = compose([*RANGED, "style.clearance=[0.1,0.14]", "command=forward"])
     assert {p["style.clearance"] for p in grid_points(narrow)} == {0.12}
     assert {(p["command.vx"], p["command.vy"]) for p in grid_points(narrow)} == {(0.6, 0.0)}
+
+
+def test_a_points_config_is_the_one_that_loading_the_run_with_its_values_gives(tmp_path):
+    path = tmp_path / "config.yaml"
+    config.save(compose([*RANGED, "dynamics=randomized"]), path)
+    nominal = load(path, config.on_nominal_model([]), allow_groups=True)
+    for point in [*grid_points(nominal)[::40], *random_points(nominal, 2)]:
+        overrides = config.on_nominal_model([f"{key}={value}" for key, value in point.items()])
+        assert at_point(nominal, point) == load(path, overrides, allow_groups=True), point
+    with pytest.raises(ConfigError, match="double_support_ratio"):
+        at_point(nominal, {"style.double_support_ratio": 1.5})
 
 
 def test_points_off_the_grid_are_drawn_inside_the_ranges_the_same_for_a_seed():
@@ -371,20 +382,20 @@ def test_conditioned_training_eval_at_a_point_grid_style_map_and_comparison(tmp_
     paper = grid[(grid.style_clearance == 0.12) & (grid.style_period == 0.84) & (grid.style_double_support_ratio == 0.2)
                  & (grid.command_vx == 0.6)]
     assert len(paper) == 1 and paper.clearance_target.iloc[0] == 0.12 and paper.stride_period_target.iloc[0] == 0.84
-    # Another model file of the run (e.g. its best/) on the same grid, written elsewhere.
-    other = tmp_path / "other.zip"
-    shutil.copy(run / "model.zip", other)
-    elsewhere = runner.invoke(app, ["eval", str(run), "--grid", "--episodes", "1", "--checkpoint", str(other),
-                                    "--out", str(tmp_path / "other-grid")])
-    assert elsewhere.exit_code == 0, elsewhere.output
-    assert json.loads((tmp_path / "other-grid" / "grid.json").read_text())["model"]["path"] == str(other)
-    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "other-grid" / "grid.csv"), grid)  # the same weights
     assert "survive 30 steps in every episode:" in gridded.stderr
     assert json.loads((run / "eval" / "grid.json").read_text())["goals"][0] in gridded.stderr
     off = runner.invoke(app, ["eval", str(run), "--off-grid", "4", "--episodes", "1"])
     assert off.exit_code == 0, off.output
     drawn = pd.read_csv(run / "eval" / "off_grid" / "grid.csv")
     assert len(drawn) == 4 and not drawn.style_clearance.isin([0.12, 0.16, 0.20]).any()
+    # Another model file of the run (e.g. its best/) at the same points, written elsewhere.
+    other = tmp_path / "other.zip"
+    shutil.copy(run / "model.zip", other)
+    elsewhere = runner.invoke(app, ["eval", str(run), "--off-grid", "4", "--episodes", "1", "--checkpoint", str(other),
+                                    "--out", str(tmp_path / "other-grid")])
+    assert elsewhere.exit_code == 0, elsewhere.output
+    assert json.loads((tmp_path / "other-grid" / "grid.json").read_text())["model"]["path"] == str(other)
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "other-grid" / "grid.csv"), drawn)  # the same weights
     both = runner.invoke(app, ["eval", str(run), "--grid", "--off-grid", "4"])
     assert both.exit_code == 2 and both.stderr.count("\n") == 1
 

@@ -316,8 +316,10 @@ def test_tiny_study_through_the_local_launcher(tmp_path):
 
 @pytest.mark.slow
 def test_tiny_study_through_submitit_local(tmp_path):
-    folder = sweep.run_study([*TINY_STUDY, f"run.root={tmp_path}"], LaunchOptions("submitit-local", time_min=10))
-    _check_complete_study(folder, RUN_NAMES)
+    # One seed: the jobs' order and seeds are the launcher-independent plan's, checked through the local launcher.
+    folder = sweep.run_study([*TINY_STUDY[:-1], "seeds=1", f"run.root={tmp_path}"],
+                             LaunchOptions("submitit-local", time_min=10))
+    _check_complete_study(folder, RUN_NAMES[:2])
     assert (folder / "submitit" / "jobs.json").is_file()
     assert config_module.load(folder / "none-seed0" / "config.yaml").train.threads == 1
 

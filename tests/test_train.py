@@ -191,11 +191,23 @@ def test_cli_train_writes_the_run_and_prints_its_folder(tmp_path):
     (["resume=nowhere/checkpoints/step_000000000512.zip"], "no such checkpoint"),
     (["resume=nowhere/model.zip"], "not a checkpoint"),
 ])
-def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, args, fragment):
-    process = _gaitlab("train", *args, f"run.root={tmp_path / 'runs'}", cwd=tmp_path)
+def test_cli_bad_input_is_one_line_exit_2_and_no_run_folder(tmp_path, monkeypatch, args, fragment):
+    from typer.testing import CliRunner
+
+    from gaitlab.cli import app
+
+    monkeypatch.chdir(tmp_path)  # in process: a subprocess (below) costs seconds of imports per case
+    result = CliRunner().invoke(app, ["train", *args, f"run.root={tmp_path / 'runs'}"])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.count("\n") == 1 and fragment in result.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+def test_a_real_process_says_bad_input_in_one_line_and_exits_2(tmp_path):
+    process = _gaitlab("train", "style=fancy", f"run.root={tmp_path / 'runs'}", cwd=tmp_path)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 2
-    assert stderr.count("\n") == 1 and fragment in stderr and "Traceback" not in stderr
+    assert stderr.count("\n") == 1 and "style=fancy: unknown option" in stderr and "Traceback" not in stderr
     assert not (tmp_path / "runs").exists()
 
 
