@@ -97,9 +97,9 @@ class TorchSettings(BaseCallback):
 
 class FollowSamples(BaseCallback):
     """Before each rollout, the training envs follow a value that depends on the samples so far: the
-    style curriculum's style (`ppo.style_curriculum`, gaitlab.curriculum) or the dynamics ramp's
-    strength (`dynamics.ramp`). `method` is the envs' method that takes it; evaluations keep the
-    asked style and the nominal model."""
+    style curriculum's style (`ppo.style_curriculum`, gaitlab.curriculum), the share of h_foot measured
+    at the sole (`robot.foot_height_ramp`) or the dynamics ramp's strength (`dynamics.ramp`). `method` is
+    the envs' method that takes it; evaluations keep the asked style, the sole and the nominal model."""
 
     def __init__(self, method: str, value_at: Callable[[int], Any], progress: Progress | None = None,
                  note: Callable[[Any], str] = lambda value: ""):
@@ -118,7 +118,7 @@ class FollowSamples(BaseCallback):
             venv.env_method(self.method, value)
             self._followed = value
             if self.progress:
-                self.progress.training(self.note(value))
+                self.progress.training(self.method, self.note(value))
 
     def _on_rollout_start(self) -> None:
         self.follow(self.training_env, self.model.num_timesteps)

@@ -23,7 +23,7 @@ class Progress:
         self._interval = TERMINAL_INTERVAL_S if self._terminal else LOG_INTERVAL_S
         self._survival: collections.deque[int] = collections.deque(maxlen=RECENT_EPISODES)
         self._evaluation = ""
-        self._training = ""
+        self._training: dict[str, str] = {}
         self._t0 = self._last_shown = time.monotonic()
         self._shown_done: int | None = None
 
@@ -34,9 +34,9 @@ class Progress:
         """Shows `summary` (the last evaluation's result) on every line from now on."""
         self._evaluation = summary
 
-    def training(self, note: str) -> None:
-        """Shows `note` (what the training envs follow now, e.g. a ramp's strength) on every line; "" none."""
-        self._training = note
+    def training(self, what: str, note: str) -> None:
+        """Shows `note` about `what` the training envs follow (e.g. a ramp's share) on every line; "" none."""
+        self._training[what] = note
 
     def update(self, done: int) -> None:
         self.done = done
@@ -56,8 +56,7 @@ class Progress:
                 f"ETA {_duration(eta)}")
         if self._survival:
             text += f", mean survival {self.mean_survival:.0f} steps"
-        if self._training:
-            text += f", {self._training}"
+        text += "".join(f", {note}" for note in self._training.values() if note)
         if self._evaluation:
             text += f", {self._evaluation}"
         if self._terminal:

@@ -25,6 +25,15 @@ def _samples_span(value: Any, cfg: Config) -> bool:
     return value is None or (len(value) == 2 and 0 <= value[0] < value[1])
 
 
+def _ends_by_the_budget(value: Any, cfg: Config) -> bool:
+    return value is None or value[1] <= cfg.train.total_timesteps
+
+
+def _ending_by_the_budget(what: str) -> Callable[[Config], str]:
+    return lambda cfg: (f"must end by train.total_timesteps ({cfg.train.total_timesteps}), or training never "
+                        f"meets {what}")
+
+
 def _one_per_motor(value: Any, cfg: "Config") -> bool:
     return value is None or len(value) == len(cfg.robot.motors)
 
@@ -70,6 +79,11 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("robot.foot_height_offset", lambda value, cfg: cfg.robot.foot_height_at != "sole" or abs(value) <= 0.01,
      "must be within 0.01 m of 0 with robot.foot_height_at=sole (the sole's own resting height): give "
      "robot.foot_height_offset=0 with it"),
+    ("robot.foot_height_ramp", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to "
+     "imitate at the sole throughout"),
+    ("robot.foot_height_ramp", lambda value, cfg: value is None or cfg.robot.foot_height_at == "sole",
+     "moves the imitated foot height from the origin to the sole: give robot.foot_height_at=sole (or null)"),
+    ("robot.foot_height_ramp", _ends_by_the_budget, _ending_by_the_budget("the sole")),
     ("robot.action_limit", _positive, "must be > 0 (rad: the largest PD target offset an action gives)"),
     *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
     ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
@@ -122,9 +136,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
      "the full ranges throughout"),
     ("dynamics.ramp", lambda value, cfg: value is None or not cfg.dynamics.is_nominal,
      "ramps nothing on the nominal model, which draws nothing: give dynamics=randomized (or null)"),
-    ("dynamics.ramp", lambda value, cfg: value is None or value[1] <= cfg.train.total_timesteps,
-     lambda cfg: f"must end by train.total_timesteps ({cfg.train.total_timesteps}), or training never meets the "
-                 "full ranges"),
+    ("dynamics.ramp", _ends_by_the_budget, _ending_by_the_budget("the full ranges")),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),

@@ -153,6 +153,10 @@ class RobotConfig:
     # the foot's colliding boxes, capsules, spheres and cylinders, so that a foot pitched toe down in swing
     # (the toe scuffing the ground while the origin is high) is as low as its toe
     foot_height_at: str = "origin"
+    # samples [start, end] over which training's h_foot moves linearly from the foot origin (less its height
+    # over the sole at `home`) to the sole: a long flat foot lifts its origin by pitching long before its
+    # whole sole leaves the ground. Evaluations measure at the sole. None: the sole throughout
+    foot_height_ramp: Optional[list[int]] = None
     motors: list[str] = MISSING  # the actuators the policy drives, in action order
     kp: list[float] = MISSING  # per motor, N m / rad (joint side)
     kd: list[float] = MISSING  # per motor, N m s / rad

@@ -210,14 +210,18 @@ class ProgressWriter(KVWriter):
 
 
 def _followers(cfg: Config, progress: Progress) -> list[FollowSamples]:
-    """What the training envs follow as the samples grow: the style curriculum, the dynamics ramp (its
-    strength on the progress line until it is whole)."""
+    """What the training envs follow as the samples grow: the style curriculum, the foot-height ramp and the
+    dynamics ramp (the ramps' shares on the progress line until they are whole)."""
     followers = []
     if cfg.ppo.style_curriculum:
         first = config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
         start, end = cfg.ppo.style_curriculum
         followers.append(FollowSamples("follow_style", functools.partial(
             curriculum.style_at, first=first, asked=cfg.style, start=start, end=end)))
+    if cfg.robot.foot_height_ramp:
+        start, end = cfg.robot.foot_height_ramp
+        followers.append(FollowSamples("follow_sole_share", functools.partial(curriculum.fraction, start=start, end=end),
+                                       progress, lambda share: f"foot height {share:.0%} at the sole" if share < 1 else ""))
     if cfg.dynamics.ramp:
         start, end = cfg.dynamics.ramp
         followers.append(FollowSamples("follow_dynamics_strength",

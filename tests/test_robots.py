@@ -283,3 +283,47 @@ def test_each_sole_shapes_lowest_point_is_its_distance_to_the_ground_in_any_orie
         for geom in np.concatenate(env.layout.sole_geoms):
             distance = mujoco.mj_geomDistance(model, data, int(geom), floor, 10.0, None)
             assert _lowest_point(model, data, np.array([geom])) == pytest.approx(distance, abs=1e-6)
+
+
+def test_a_foot_height_ramp_moves_training_from_the_origin_to_the_sole_and_evaluations_measure_the_sole(tmp_path, monkeypatch):
+    from gaitlab.envs.biped import SineGaitEnv
+    from gaitlab.train import train
+
+    env = SineGaitEnv(compose(["robot=booster_t1"]))
+    env.reset(seed=0)
+    standing = env.foot_heights().copy()
+    env.follow_sole_share(0.0)
+    np.testing.assert_allclose(env.foot_heights(), standing, atol=1e-9)  # a flat-standing foot reads the same
+    ankle = env.model.joint("Left_Ankle_Pitch").qposadr[0]
+    env.data.qpos[ankle] += 0.3  # the left foot pitched: its toe or heel lower than its origin moved
+    mujoco.mj_kinematics(env.model, env.data)
+    origin = env.data.xpos[env.layout.foot_bodies[0], 2] - env.layout.origin_over_sole[0]
+    env.follow_sole_share(1.0)
+    sole = env.foot_heights()[0]
+    assert sole < origin - 0.02
+    for share in (0.0, 0.25):
+        env.follow_sole_share(share)
+        assert env.foot_heights()[0] == pytest.approx(share * sole + (1 - share) * origin, abs=1e-9)
+
+    events = []  # ("follow", share) as the training envs are moved, ("measure", share) at each h_foot
+    follow, heights = SineGaitEnv.follow_sole_share, SineGaitEnv.foot_heights
+    monkeypatch.setattr(SineGaitEnv, "follow_sole_share",
+                        lambda self, share: events.append(("follow", share)) or follow(self, share))
+    monkeypatch.setattr(SineGaitEnv, "foot_heights", lambda self: events.append(("measure", self.sole_share)) or heights(self))
+    cfg = compose(["robot=booster_t1", *TINY, "robot.foot_height_ramp=[512,1536]", "train.total_timesteps=2048",
+                   "train.eval_every=1024", "train.eval_episodes=1", "task.episode_steps=10", f"run.root={tmp_path}"])
+    train(cfg)
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    along = [min(max((n - 512) / 1024, 0.0), 1.0) for n in range(0, 2048, rollout)]
+    distinct = [share for i, share in enumerate(along) if i == 0 or share != along[i - 1]]
+    assert [share for kind, share in events if kind == "follow"] == [s for s in distinct for _ in range(cfg.train.n_envs)]
+    assert len(distinct) > 2 and distinct[0] == 0.0 and distinct[-1] == 1.0
+    assert events[events.index(("follow", 0.0)) + 1] == ("follow", 0.0)  # every env starts at the origin
+    # The evaluation at 1024 samples measures at the sole while the training envs are halfway.
+    assert events.index(("measure", 1.0)) < events.index(("follow", 1.0))
+    with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must be \[start, end\]"):
+        compose(["robot=booster_t1", "robot.foot_height_ramp=[5,5]"])
+    with pytest.raises(ConfigError, match="robot.foot_height_ramp.*give robot.foot_height_at=sole"):
+        compose(["robot.foot_height_ramp=[0,5]"])  # Cassie imitates at the origin
+    with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must end by train.total_timesteps \(4096\)"):
+        compose(["robot=booster_t1", "robot.foot_height_ramp=[0,5000]", "train.total_timesteps=4096"])

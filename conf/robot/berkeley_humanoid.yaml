@@ -11,6 +11,7 @@ base_body: torso
 feet: [ll_faa, lr_faa]
 foot_height_at: sole           # h_foot: the lowest point of the foot's sole box (docs/robots.md, "Where the foot height is measured")
 foot_height_offset: 0.0
+foot_height_ramp: null         # [start, end] samples: training imitates from the origin to the sole (docs/robots.md)
 motors: [LL_HR, LL_HAA, LL_HFE, LL_KFE, LL_FFE, LL_FAA, LR_HR, LR_HAA, LR_HFE, LR_KFE, LR_FFE, LR_FAA]
 kp: [35.0, 35.0, 35.0, 35.0, 35.0, 1.0, 35.0, 35.0, 35.0, 35.0, 35.0, 1.0]   # N m / rad
 kd: [1.5, 1.5, 1.5, 1.5, 1.5, 0.1, 1.5, 1.5, 1.5, 1.5, 1.5, 0.1]             # N m s / rad

@@ -13,6 +13,7 @@ base_body: Trunk
 feet: [left_foot_link, right_foot_link]
 foot_height_at: sole           # h_foot: the lowest point of the foot's colliding geoms (docs/robots.md, "Where the foot height is measured")
 foot_height_offset: 0.0
+foot_height_ramp: null         # [start, end] samples: training imitates from the origin to the sole (docs/robots.md)
 motors: [Left_Hip_Pitch, Left_Hip_Roll, Left_Hip_Yaw, Left_Knee_Pitch, Left_Ankle_Pitch, Left_Ankle_Roll,
          Right_Hip_Pitch, Right_Hip_Roll, Right_Hip_Yaw, Right_Knee_Pitch, Right_Ankle_Pitch, Right_Ankle_Roll]
 kp: [30.0, 30.0, 30.0, 30.0, 10.0, 10.0, 30.0, 30.0, 30.0, 30.0, 10.0, 10.0]   # N m / rad

@@ -9,6 +9,7 @@ base_body: cassie-pelvis
 feet: [left-foot, right-foot]
 foot_height_at: origin      # h_foot at the foot body's origin, as the authors' code (the humanoids': sole)
 foot_height_offset: 0.055   # m, foot origin to mid-foot (authors' code: sqrt(0.01762^2 + 0.05219^2))
+foot_height_ramp: null      # origin: no ramp (a humanoid's, from the origin to the sole: docs/robots.md)
 # The 5 actuated joints per leg, in action order (Sec. III-A); gains and targets on the output side.
 motors: [left-hip-roll, left-hip-yaw, left-hip-pitch, left-knee, left-foot,
          right-hip-roll, right-hip-yaw, right-hip-pitch, right-knee, right-foot]

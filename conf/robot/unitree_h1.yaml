@@ -10,6 +10,7 @@ base_body: pelvis
 feet: [left_ankle_link, right_ankle_link]
 foot_height_at: sole           # h_foot: the lowest point of the foot's colliding geoms (docs/robots.md, "Where the foot height is measured")
 foot_height_offset: 0.0
+foot_height_ramp: null         # [start, end] samples: training imitates from the origin to the sole (docs/robots.md)
 motors: [left_hip_yaw, left_hip_roll, left_hip_pitch, left_knee, left_ankle,
          right_hip_yaw, right_hip_roll, right_hip_pitch, right_knee, right_ankle]
 kp: [800.0, 800.0, 800.0, 800.0, 800.0, 800.0, 800.0, 800.0, 800.0, 800.0]

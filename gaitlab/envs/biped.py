@@ -72,6 +72,7 @@ class SineGaitEnv(gym.Env):
         self.style: StyleConfig
         self.command: np.ndarray
         self.task_style = cfg.style  # what each episode's style is drawn from; `follow_style` changes it
+        self.sole_share = 1.0  # of h_foot measured at the sole; training along robot.foot_height_ramp moves it
         self._draw_task()
         self._nominal_targets = np.asarray(cfg.robot.nominal_targets, dtype=float)
         limit = cfg.robot.action_limit
@@ -102,7 +103,7 @@ class SineGaitEnv(gym.Env):
 
     def foot_heights(self) -> np.ndarray:
         """[left, right] foot heights h_foot (m), at the robot's `foot_height_at` point less its offset."""
-        return foot_heights(self.model, self.data, self.layout, self.config.robot)
+        return foot_heights(self.model, self.data, self.layout, self.config.robot, self.sole_share)
 
     def foot_vertical_velocities(self) -> np.ndarray:
         """[left, right] vertical velocity of the foot origins (m/s), the points `foot_heights` measures at
@@ -186,6 +187,10 @@ class SineGaitEnv(gym.Env):
                                                  if not is_range(getattr(style, key))})
         if now != self.style:
             self.switch(now, self.command)
+
+    def follow_sole_share(self, share: float) -> None:
+        """Measure h_foot `share` of the way from the foot origin to the sole (`robot.foot_height_ramp`)."""
+        self.sole_share = share
 
     def follow_dynamics_strength(self, strength: float) -> None:
         """Draw later episodes' dynamics `strength` of the way from nominal to the config's ranges

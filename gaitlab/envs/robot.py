@@ -144,6 +144,7 @@ class RobotLayout:
     foot_geoms: tuple[frozenset, frozenset]  # every geom of each foot body (what touches the ground)
     ground_geoms: frozenset  # the world body's geoms: what a foot stands on
     sole_geoms: tuple[np.ndarray, np.ndarray]  # each foot's geoms that robot.foot_height_at=sole measures
+    origin_over_sole: np.ndarray  # [left, right] m at `home`: each foot origin's height over its sole (sole only)
     home_qpos: np.ndarray
     hip_pitch_qpos: np.ndarray  # [left, right]
 
@@ -175,6 +176,13 @@ class RobotLayout:
                 if problem:
                     raise ModelLoadError(f"robot.foot_height_at=sole: foot body {name} {problem} (a sole is measured on "
                                          "boxes, capsules, spheres and cylinders); use robot.foot_height_at=origin")
+            standing = mujoco.MjData(model)
+            standing.qpos[:] = home
+            mujoco.mj_kinematics(model, standing)
+            origin_over_sole = np.array([standing.xpos[foot, 2] - _lowest_point(model, standing, geoms)
+                                         for foot, geoms in zip(feet, soles)])
+        else:
+            origin_over_sole = np.zeros(2)
         held = np.array(sorted(set(range(model.nu)) - {model.actuator(name).id for name in robot.motors}), dtype=int)
         return cls(
             pelvis_body=pelvis,
@@ -190,6 +198,7 @@ class RobotLayout:
             foot_geoms=tuple(frozenset(np.flatnonzero(model.geom_bodyid == foot)) for foot in feet),
             ground_geoms=frozenset(np.flatnonzero(model.geom_bodyid == 0)),
             sole_geoms=soles,
+            origin_over_sole=origin_over_sole,
             home_qpos=home,
             hip_pitch_qpos=np.array([model.joint(name).qposadr[0] for name in robot.hip_pitch_joints]),
         )
@@ -210,12 +219,21 @@ class RobotLayout:
         return qpos
 
 
-def foot_heights(model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout, robot: RobotConfig) -> np.ndarray:
+def foot_heights(model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout, robot: RobotConfig,
+                 sole_share: float = 1.0) -> np.ndarray:
     """[left, right] foot heights h_foot (m), at the point `robot.foot_height_at` names, minus
-    `robot.foot_height_offset`. Needs the poses of `data` (mj_kinematics) current."""
+    `robot.foot_height_offset`. Needs the poses of `data` (mj_kinematics) current.
+
+    At the sole, `sole_share` < 1 (training along `robot.foot_height_ramp`) mixes in the rest: the
+    origin, less its height over the sole at `home`, so that both read the same on a flat-standing foot.
+    """
     if robot.foot_height_at == "origin":
         return data.xpos[layout.foot_bodies, 2] - robot.foot_height_offset
-    return np.array([_lowest_point(model, data, geoms) for geoms in layout.sole_geoms]) - robot.foot_height_offset
+    sole = np.array([_lowest_point(model, data, geoms) for geoms in layout.sole_geoms])
+    if sole_share < 1.0:
+        origin = data.xpos[layout.foot_bodies, 2] - layout.origin_over_sole
+        sole = sole_share * sole + (1.0 - sole_share) * origin
+    return sole - robot.foot_height_offset
 
 
 # Shapes whose lowest point is a closed form of the pose. Below its centre: a box, each half size times
