@@ -242,7 +242,7 @@ class PeriodicEvaluation(BaseCallback):
         started = time.monotonic()
         if self._env is None:
             # on the nominal model: a randomized run is judged, and best/ chosen, as it will be deployed
-            nominal = config_module.on_nominal_model([])
+            nominal = config_module.as_deployed([])
             self._env = gaitlab.make_env(config_module.from_container(config_module.to_container(self.cfg), nominal,
                                                                       allow_groups=True))
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)

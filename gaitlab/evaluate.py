@@ -72,7 +72,7 @@ def evaluate(
     config_module.check_rollout_overrides(overrides)
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    cfg = config_module.load(paths.config, config_module.on_nominal_model(overrides), allow_groups=True)
+    cfg = config_module.load(paths.config, config_module.as_deployed(overrides), allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)  # before any warning: a policy that cannot run is one error
     for line in [*untrained_values(trained, cfg), *_trained_elsewhere(paths, trained, checkpoint)]:

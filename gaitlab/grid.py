@@ -77,9 +77,9 @@ def random_points(cfg: Config, count: int, seed: int = 0) -> list[dict[str, floa
 
 
 def at_point(cfg: Config, point: dict[str, float]) -> Config:
-    """`cfg` with a point's values (keyed like `grid_points`), validated: the config that loading the
-    run with the point's ``key=value`` overrides gives, without its YAML and OmegaConf round trip
-    (about 0.3 s a point)."""
+    """`cfg` with a point's values (keyed like `grid_points`), validated: for a point inside the run's
+    ranges (as `grid_points` and `random_points` give), the config that loading the run with the point's
+    ``key=value`` overrides gives, without its YAML and OmegaConf round trip (about 0.3 s a point)."""
     sections = {}
     for dotted, value in point.items():
         section, key = dotted.split(".")
@@ -128,7 +128,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    nominal = config_module.load(paths.config, config_module.on_nominal_model([]), allow_groups=True)
+    nominal = config_module.load(paths.config, config_module.as_deployed([]), allow_groups=True)
     policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     if not ranged(trained.style) and not ranged(trained.command):

@@ -137,7 +137,7 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     from gaitlab.policies import check_fits, load
 
     paths = open_run(run)
-    overrides = config_module.on_nominal_model(overrides)
+    overrides = config_module.as_deployed(overrides)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     switches, warnings = _switches(paths.config, cfg, overrides, schedule)
     policy, _ = load(paths.root, cfg.train.device)

@@ -45,7 +45,7 @@ COLUMNS = ["test", "value", "direction_deg", "phase", "survived", "walks", "velo
 
 
 # The nominal model (a randomized run's too), where only falls end an episode.
-PROTOCOL_OVERRIDES = config_module.on_nominal_model(["task.tracking_radius=1000.0"])
+PROTOCOL_OVERRIDES = config_module.as_deployed(["task.tracking_radius=1000.0"])
 
 
 @dataclass(frozen=True)

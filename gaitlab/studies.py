@@ -27,6 +27,7 @@ import yaml
 from gaitlab import config as config_module
 from gaitlab.config import override_key, studies_dir
 from gaitlab.errors import ConfigError
+from gaitlab.rules import validate
 from gaitlab.schema import Config
 
 STUDY_KEYS = ("description", "overrides", "seeds", "variants")
@@ -145,8 +146,8 @@ def expand(study: Study, overrides: tuple[str, ...] = (), seeds: Optional[int] =
 def compose_jobs(jobs: list[Job]) -> dict[str, Config]:
     """Every job's validated config, by job name: a bad override fails here, before anything runs.
 
-    Hydra composes once per variant; each seed's job is then a copy of it with its `train.seed` (a
-    seed needs no validation, and a copy keeps the jobs' configs independent).
+    Hydra composes once per variant; each seed's job is then a copy of it with its `train.seed`, validated
+    (a copy keeps the jobs' configs independent).
     """
     configs: dict[str, Config] = {}
     by_variant: dict[str, Config] = {}
@@ -155,6 +156,7 @@ def compose_jobs(jobs: list[Job]) -> dict[str, Config]:
             by_variant[job.variant] = config_module.compose(job.overrides)
         cfg = copy.deepcopy(by_variant[job.variant])
         configs[job.name] = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=job.seed))
+        validate(configs[job.name])
     return configs
 
 

@@ -215,7 +215,7 @@ def test_a_push_of_no_strength_leaves_the_commanded_path_on_its_way():
     assert not env._episode_dynamics.recovering(1.0)
 
 
-def test_a_ramps_strength_is_on_the_progress_line_until_it_is_whole():
+def test_each_ramps_share_is_on_the_progress_line_until_it_is_whole():
     import io
 
     from gaitlab.progress import Progress
@@ -229,8 +229,13 @@ def test_a_ramps_strength_is_on_the_progress_line_until_it_is_whole():
             self.calls.append((method, value))
 
     bar, envs = Progress(1000, stream=io.StringIO()), Envs()
-    [ramp] = _followers(compose([*RANDOMIZED, "dynamics.ramp=[100,300]", "ppo.style_curriculum=null"]), bar)
-    ramp.follow(envs, 200)
-    assert envs.calls == [("follow_dynamics_strength", 0.5)] and ", randomization at 50%" in bar.line()
-    ramp.follow(envs, 300)
+    feet, ramp = _followers(compose([*RANDOMIZED, "dynamics.ramp=[100,300]", "ppo.style_curriculum=null",
+                                     "robot=booster_t1", "robot.foot_height_ramp=[0,400]"]), bar)
+    for follower in (feet, ramp):
+        follower.follow(envs, 200)
+    assert envs.calls == [("follow_sole_share", 0.5), ("follow_dynamics_strength", 0.5)]
+    assert ", foot height 50% at the sole, randomization at 50%" in bar.line()
+    for follower in (feet, ramp):
+        follower.follow(envs, 300)
     assert envs.calls[-1] == ("follow_dynamics_strength", 1.0) and "randomization" not in bar.line()
+    assert "foot height 75% at the sole" in bar.line()  # one ramp whole, the other still shown

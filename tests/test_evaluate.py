@@ -126,6 +126,7 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     (["eval", "{run}", "task.nope=1"], "task.nope=1: unknown key"),
     (["eval", "{run}", "ppo=paper"], "ppo=paper: a training setting, which a trained policy's rollouts do not use"),
     (["eval", "{run}", "train.total_timesteps=5"], "train.total_timesteps=5: a training setting"),
+    (["eval", "{run}", "robot.foot_height_ramp=[0,5]"], "robot.foot_height_ramp=[0,5]: a training setting"),
 ])
 def test_cli_eval_errors_are_one_line_with_exit_code_2(tiny_run, args, message):
     result = CliRunner().invoke(app, [arg.format(run=tiny_run) for arg in args])
@@ -185,4 +186,5 @@ def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynami
     short = ["task.episode_steps=20"]
     assert evaluate(run, 1, short, out=tmp_path / "a")["dynamics"] == "nominal"
     assert evaluate(run, 1, [*short, "dynamics=randomized"], out=tmp_path / "b")["dynamics"] == "randomized"
-    assert config.on_nominal_model(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "dynamics.friction=[0.3,0.3]"]
+    assert config.as_deployed(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "robot.foot_height_ramp=null",
+                                                                     "dynamics.friction=[0.3,0.3]"]

@@ -318,9 +318,15 @@ def test_a_foot_height_ramp_moves_training_from_the_origin_to_the_sole_and_evalu
     distinct = [share for i, share in enumerate(along) if i == 0 or share != along[i - 1]]
     assert [share for kind, share in events if kind == "follow"] == [s for s in distinct for _ in range(cfg.train.n_envs)]
     assert len(distinct) > 2 and distinct[0] == 0.0 and distinct[-1] == 1.0
-    assert events[events.index(("follow", 0.0)) + 1] == ("follow", 0.0)  # every env starts at the origin
-    # The evaluation at 1024 samples measures at the sole while the training envs are halfway.
+    assert events[:cfg.train.n_envs] == [("follow", 0.0)] * cfg.train.n_envs  # before any step: at the origin
+    assert ("measure", 0.5) in events  # training measures along the ramp ...
+    # ... while the evaluation at 1024 samples measures at the sole, the training envs halfway.
     assert events.index(("measure", 1.0)) < events.index(("follow", 1.0))
+    # Its policy is measured at the origin as any other (a rollout follows no ramp).
+    run = next(tmp_path.iterdir())
+    at_origin = config.load(run / "config.yaml", config.as_deployed(["robot.foot_height_at=origin",
+                                                                      "robot.foot_height_offset=0.03"]), allow_groups=True)
+    assert (at_origin.robot.foot_height_at, at_origin.robot.foot_height_ramp) == ("origin", None)
     with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must be \[start, end\]"):
         compose(["robot=booster_t1", "robot.foot_height_ramp=[5,5]"])
     with pytest.raises(ConfigError, match="robot.foot_height_ramp.*give robot.foot_height_at=sole"):

@@ -3,6 +3,7 @@ through the local, parallel and submitit-local launchers."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -42,6 +43,10 @@ def test_expansion_is_seeds_times_variants_with_the_overrides_of_every_run():
     assert configs["unnormalized-seed1"].ablation.name == "unnormalized"
     assert configs["unnormalized-seed1"].train.seed == 1
     assert {cfg.train.total_timesteps for cfg in configs.values()} == {4096}
+    assert configs["none-seed0"].ppo is not configs["none-seed1"].ppo  # each job's config its own
+    bad_seed = dataclasses.replace(study, seeds=(0, -1))  # a study file's seed list; each seed is checked
+    with pytest.raises(ConfigError, match="train.seed=-1"):
+        studies.compose_jobs(studies.expand(bad_seed))
 
 
 def test_study_overrides_come_first_and_seeds_default_to_the_studys():
