@@ -61,7 +61,8 @@ robot:
   feet:
   - ll_faa
   - lr_faa
-  foot_height_offset: 0.0505
+  foot_height_offset: 0.0
+  foot_height_at: sole
   motors:
   - LL_HR
   - LL_HAA
@@ -188,6 +189,7 @@ dynamics:
   push_force: null
   push_duration: 0.2
   push_recovery: null
+  ramp: null
 task:
   episode_steps: 600
   tracking_radius: 0.6
@@ -197,6 +199,7 @@ task:
   stepping_pose: 0.0
   max_velocity_scale: null
   observe_path_offset: false
+  observe_last_action: false
 train:
   total_timesteps: 10000000
   seed: 0
@@ -212,4 +215,4 @@ train:
   tensorboard: false
 run:
   name: berkeley_humanoid-diagonal_back-seed0
-  root: assets/robots
+  root: assets/robots/sole
