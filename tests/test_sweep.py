@@ -57,7 +57,8 @@ def test_study_overrides_come_first_and_seeds_default_to_the_studys():
 
 def test_every_shipped_study_composes():
     assert studies.available_studies() == ["ablation=imitation", "ablation=normalization", "ablation=stepping_pose",
-                                           "command=paper", "dynamics=randomization", "recipe=robust", "recipe=screen", "recipe=style",
+                                           "command=paper", "dynamics=randomization", "recipe=robust", "recipe=robust_parts", "recipe=schedule",
+                                           "recipe=screen", "recipe=style",
                                            "style=clearance", "style=double_support",
                                            "style=period"]
     for spec in studies.available_studies():

@@ -1,0 +1,11 @@
+description: "Which part of dynamics=randomized stalls the nominal velocity error at 0.2 m/s: each part left out in turn (style=paper, command=forward), from scratch, seed 0"
+overrides: [dynamics=randomized, train.total_timesteps=2883584]
+variants:
+  # Every run of dynamics=randomized so far survives on the nominal model but misses the command by
+  # 0.17-0.26 m/s from 1.5 M samples on (docs/robustness.md), even while dynamics.ramp kept the draws
+  # near nominal. The budget is one evaluation past the nominal recipe's slowest first walk (2.62 M).
+  no-noise: [dynamics.observation_noise=0]
+  no-latency: [dynamics.latency=null]
+  no-pushes: [dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
+  model-only: [dynamics.observation_noise=0, dynamics.latency=null, dynamics.encoder_offset=null,
+               dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
