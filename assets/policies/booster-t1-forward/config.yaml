@@ -61,7 +61,11 @@ robot:
   feet:
   - left_foot_link
   - right_foot_link
-  foot_height_offset: 0.03
+  foot_height_offset: 0.0
+  foot_height_at: sole
+  foot_height_ramp:
+  - 1000000
+  - 3000000
   motors:
   - Left_Hip_Pitch
   - Left_Hip_Roll
@@ -184,6 +188,7 @@ dynamics:
   push_force: null
   push_duration: 0.2
   push_recovery: null
+  ramp: null
 task:
   episode_steps: 600
   tracking_radius: 0.6
@@ -193,6 +198,7 @@ task:
   stepping_pose: 0.0
   max_velocity_scale: null
   observe_path_offset: false
+  observe_last_action: false
 train:
   total_timesteps: 10000000
   seed: 0
@@ -207,5 +213,5 @@ train:
   device: cpu
   tensorboard: false
 run:
-  name: booster_t1-forward-seed0
-  root: assets/robots
+  name: booster_t1-forward-soleramp-seed0
+  root: assets/robots/sole
