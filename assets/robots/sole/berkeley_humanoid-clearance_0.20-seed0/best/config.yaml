@@ -63,6 +63,7 @@ robot:
   - lr_faa
   foot_height_offset: 0.0
   foot_height_at: sole
+  foot_height_ramp: null
   motors:
   - LL_HR
   - LL_HAA
