@@ -17,7 +17,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import criteria, metrics
+from gaitlab import criteria, metrics, rollout_config
 from gaitlab.config import default_threads
 from gaitlab.progress import Progress
 from gaitlab.runs import BEST_EVALUATION, RUNNING, CsvLog, RunPaths, read_csv, write_atomic, write_status
@@ -242,7 +242,7 @@ class PeriodicEvaluation(BaseCallback):
         started = time.monotonic()
         if self._env is None:
             # on the nominal model: a randomized run is judged, and best/ chosen, as it will be deployed
-            nominal = config_module.as_deployed([])
+            nominal = rollout_config.as_deployed([])
             self._env = gaitlab.make_env(config_module.from_container(config_module.to_container(self.cfg), nominal,
                                                                       allow_groups=True))
         steps = rollouts(self.cfg, self.model.policy, self.seeds, env=self._env, show_progress=False)

@@ -173,30 +173,6 @@ def curriculum_moves_nothing(cfg: Config) -> bool:
     return all(is_range(getattr(cfg.style, key)) or getattr(cfg.style, key) == getattr(first, key) for key in STYLE_KEYS)
 
 
-# Sections that a trained policy's rollouts do not read (but train.device: where the policy runs), and keys.
-TRAINING_ONLY_SECTIONS, TRAINING_ONLY_KEYS = ("ppo", "train", "run"), ("robot.foot_height_ramp", "dynamics.ramp")
-
-
-def check_rollout_overrides(overrides: list[str] | tuple[str, ...]) -> None:
-    """Refuses an override of an evaluation or a rendering that would change nothing in its rollouts,
-    rather than recording it as if it had."""
-    for override in overrides:
-        key = override_key(override)
-        if (key.split(".")[0] in TRAINING_ONLY_SECTIONS and key != "train.device") or key in TRAINING_ONLY_KEYS:
-            used = ", ".join(f.name for f in dataclasses.fields(Config) if f.name not in TRAINING_ONLY_SECTIONS)
-            raise ConfigError(f"{override}: a training setting, which a trained policy's rollouts do not use; "
-                              f"evaluate with overrides of {used} (or train.device)")
-
-
-def as_deployed(overrides: list[str] | tuple[str, ...]) -> list[str]:
-    """The overrides of a trained run's rollouts (gaitlab eval, --grid, render), as the evaluations during
-    training and the robustness report run them: h_foot where `robot.foot_height_at` says, never along
-    the training's ramp; on the nominal model unless they choose a `dynamics=` option (a
-    `dynamics.KEY=VALUE` changes the nominal model)."""
-    chosen = any(override_key(override) == "dynamics" for override in overrides)
-    return [*([] if chosen else ["dynamics=nominal"]), "robot.foot_height_ramp=null", *overrides]
-
-
 def override_key(override: str) -> str:
     """The key of a Hydra override: `+train.seed=3` -> `train.seed`."""
     return override.split("=", 1)[0].lstrip("+~")

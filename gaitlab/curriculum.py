@@ -14,6 +14,11 @@ import dataclasses
 from gaitlab.schema import STYLE_KEYS, StyleConfig, is_range
 
 
+# Config keys of [start, end] spans of samples that the training envs follow (gaitlab.train._followers).
+# Samples count from a run's start; a branch's from its source's.
+FOLLOWED_SPANS = ("ppo.style_curriculum", "robot.foot_height_ramp", "dynamics.ramp")
+
+
 def fraction(samples: int, start: int, end: int) -> float:
     """How far the curriculum has moved at `samples`: 0 until `start`, 1 from `end`, linear between."""
     if samples <= start:

@@ -19,7 +19,7 @@ from stable_baselines3.common.policies import BasePolicy
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import conditioning, criteria, metrics, policies
+from gaitlab import conditioning, criteria, metrics, policies, rollout_config
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
@@ -69,10 +69,10 @@ def evaluate(
         ConfigError: an override that does not fit the config.
     """
     check_episodes(episodes)
-    config_module.check_rollout_overrides(overrides)
+    rollout_config.check_overrides(overrides)
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    cfg = config_module.load(paths.config, config_module.as_deployed(overrides), allow_groups=True)
+    cfg = config_module.load(paths.config, rollout_config.as_deployed(overrides), allow_groups=True)
     policy, source = policies.load(checkpoint if checkpoint is not None else paths.root, cfg.train.device)
     policies.check_fits(policy, cfg)  # before any warning: a policy that cannot run is one error
     for line in [*untrained_values(trained, cfg), *_trained_elsewhere(paths, trained, checkpoint)]:

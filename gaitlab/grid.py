@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from gaitlab import conditioning, criteria, metrics
+from gaitlab import conditioning, criteria, metrics, rollout_config
 from gaitlab import config as config_module
 from gaitlab.errors import GaitlabError
 from gaitlab.progress import Progress
@@ -128,7 +128,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         raise GaitlabError(f"off_grid={off_grid}: evaluate at least 1 point")
     paths = open_run(run)
     trained = config_module.load(paths.config)
-    nominal = config_module.load(paths.config, config_module.as_deployed([]), allow_groups=True)
+    nominal = config_module.load(paths.config, rollout_config.as_deployed([]), allow_groups=True)
     policy, source = load(checkpoint if checkpoint is not None else paths.root, trained.train.device)
     points = grid_points(trained) if off_grid is None else random_points(trained, off_grid)
     if not ranged(trained.style) and not ranged(trained.command):

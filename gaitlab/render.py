@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 
 import gaitlab
 from gaitlab import config as config_module
-from gaitlab import errors, metrics
+from gaitlab import errors, metrics, rollout_config
 from gaitlab.config import override_key
 from gaitlab.errors import GaitlabError
 from gaitlab.figures import save_figure
@@ -71,7 +71,7 @@ def render(
         GaitlabError: MuJoCo found no OpenGL context, or the child process failed.
     """
     open_run(run)  # a missing run and an override that changes nothing are reported here, before any child process starts
-    config_module.check_rollout_overrides(list(overrides))  # --at's own keys: _switches
+    rollout_config.check_overrides(list(overrides))  # --at's own keys: _switches
     schedule = [(float(time), list(keys)) for time, keys in schedule]
     if "mujoco" in sys.modules:
         return _render_in_child(run, seed, overrides, out, schedule)
@@ -137,7 +137,7 @@ def _render_here(run: Path | str, seed: int, overrides: Sequence[str], out: Path
     from gaitlab.policies import check_fits, load
 
     paths = open_run(run)
-    overrides = config_module.as_deployed(overrides)
+    overrides = rollout_config.as_deployed(overrides)
     cfg = config_module.load(paths.config, overrides, allow_groups=True)
     switches, warnings = _switches(paths.config, cfg, overrides, schedule)
     policy, _ = load(paths.root, cfg.train.device)

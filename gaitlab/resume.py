@@ -12,6 +12,7 @@ from stable_baselines3 import PPO
 
 import gaitlab
 from gaitlab import config as config_module
+from gaitlab import curriculum
 from gaitlab.callbacks import best_timesteps
 from gaitlab.config import override_key
 from gaitlab.envs.observation import observation_size
@@ -179,7 +180,20 @@ def _branch_config(checkpoint: Path, overrides) -> tuple[RunPaths, Config, int]:
                           "task.observe_last_action add to them); a branch keeps the policy: train a new run from "
                           f"scratch instead (the source's command is in {source.root / 'command.txt'})")
     check_can_train(cfg)
+    _note_spans_begun(trained, cfg, timesteps)
     return source, cfg, timesteps
+
+
+def _note_spans_begun(trained: Config, cfg: Config, timesteps: int) -> None:
+    """A span that a branch sets counts samples from its source's start: where it has begun before the
+    branch, say how far along the branch starts, so a ramp that is already whole is not a surprise."""
+    before, after = config_module.flatten(trained), config_module.flatten(cfg)
+    for key in curriculum.FOLLOWED_SPANS:
+        span = after.get(key)
+        if span and span != before.get(key) and span[0] < timesteps:
+            print(f"gaitlab: note: {key}={list(span)} counts samples from the source run's start: the branch "
+                  f"starts at {timesteps}, {curriculum.fraction(timesteps, *span):.0%} of the way along it",
+                  file=sys.stderr)
 
 
 def _training_to_lose(run: RunPaths, status: dict) -> bool:

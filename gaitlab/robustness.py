@@ -29,7 +29,7 @@ import pandas as pd
 from stable_baselines3.common.policies import BasePolicy
 
 from gaitlab import config as config_module
-from gaitlab import criteria, metrics, policies
+from gaitlab import criteria, metrics, policies, rollout_config
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.envs.dynamics import noise_amplitudes
 from gaitlab.envs.robot import build_model
@@ -45,7 +45,7 @@ COLUMNS = ["test", "value", "direction_deg", "phase", "survived", "walks", "velo
 
 
 # The nominal model (a randomized run's too), where only falls end an episode.
-PROTOCOL_OVERRIDES = config_module.as_deployed(["task.tracking_radius=1000.0"])
+PROTOCOL_OVERRIDES = rollout_config.as_deployed(["task.tracking_radius=1000.0"])
 
 
 @dataclass(frozen=True)

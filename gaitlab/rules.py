@@ -25,13 +25,24 @@ def _samples_span(value: Any, cfg: Config) -> bool:
     return value is None or (len(value) == 2 and 0 <= value[0] < value[1])
 
 
+def _a_span_or(otherwise: str) -> str:
+    return f"must be [start, end], samples with 0 <= start < end, or null to {otherwise}"
+
+
+def _last_rollout_start(cfg: Config) -> int:
+    """Samples at the start of training's last rollout, the last moment the training envs follow the
+    samples (gaitlab.callbacks.FollowSamples): PPO learns whole rollouts up to train.total_timesteps."""
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    return -(-cfg.train.total_timesteps // rollout) * rollout - rollout
+
+
 def _ends_by_the_budget(value: Any, cfg: Config) -> bool:
-    return value is None or value[1] <= cfg.train.total_timesteps
+    return value is None or value[1] <= _last_rollout_start(cfg)
 
 
 def _ending_by_the_budget(what: str) -> Callable[[Config], str]:
-    return lambda cfg: (f"must end by train.total_timesteps ({cfg.train.total_timesteps}), or training never "
-                        f"meets {what}")
+    return lambda cfg: (f"must end by {_last_rollout_start(cfg)} samples, where the last rollout of "
+                        f"train.total_timesteps={cfg.train.total_timesteps} starts, or training never meets {what}")
 
 
 def _one_per_motor(value: Any, cfg: "Config") -> bool:
@@ -79,8 +90,7 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("robot.foot_height_offset", lambda value, cfg: cfg.robot.foot_height_at != "sole" or abs(value) <= 0.01,
      "must be within 0.01 m of 0 with robot.foot_height_at=sole (the sole's own resting height): give "
      "robot.foot_height_offset=0 with it"),
-    ("robot.foot_height_ramp", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to "
-     "imitate at the sole throughout"),
+    ("robot.foot_height_ramp", _samples_span, _a_span_or("imitate at the sole throughout")),
     ("robot.foot_height_ramp", lambda value, cfg: value is None or cfg.robot.foot_height_at == "sole",
      "moves the imitated foot height from the origin to the sole: give robot.foot_height_at=sole (or null)"),
     ("robot.foot_height_ramp", _ends_by_the_budget, _ending_by_the_budget("the sole")),
@@ -130,10 +140,8 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("ppo.learning_rate_half_life", _positive_or_null, "must be a positive number of samples, or null for a constant rate"),
     ("ppo.std_half_life", _positive_or_null, "must be a positive number of samples, or null for no ceiling"),
     ("ppo.std_floor", _positive_or_null, "must be > 0, or null for no floor"),
-    ("ppo.style_curriculum", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to "
-     "train on the asked style throughout"),
-    ("dynamics.ramp", _samples_span, "must be [start, end], samples with 0 <= start < end, or null to draw from "
-     "the full ranges throughout"),
+    ("ppo.style_curriculum", _samples_span, _a_span_or("train on the asked style throughout")),
+    ("dynamics.ramp", _samples_span, _a_span_or("draw from the full ranges throughout")),
     ("dynamics.ramp", lambda value, cfg: value is None or not cfg.dynamics.is_nominal,
      "ramps nothing on the nominal model, which draws nothing: give dynamics=randomized (or null)"),
     ("dynamics.ramp", _ends_by_the_budget, _ending_by_the_budget("the full ranges")),

@@ -211,23 +211,21 @@ class ProgressWriter(KVWriter):
 
 def _followers(cfg: Config, progress: Progress) -> list[FollowSamples]:
     """What the training envs follow as the samples grow: the style curriculum, the foot-height ramp and the
-    dynamics ramp (the ramps' shares on the progress line until they are whole)."""
+    dynamics ramp (the ramps' shares on the progress line until they are whole, rounded down so that a
+    share short of whole never reads 100%)."""
     followers = []
     if cfg.ppo.style_curriculum:
         first = config_module.style_option(config_module.CURRICULUM_FIRST_STYLE, cfg.robot.leg_scale)
         start, end = cfg.ppo.style_curriculum
         followers.append(FollowSamples("follow_style", functools.partial(
             curriculum.style_at, first=first, asked=cfg.style, start=start, end=end)))
-    if cfg.robot.foot_height_ramp:
-        start, end = cfg.robot.foot_height_ramp
-        followers.append(FollowSamples("follow_sole_share", functools.partial(curriculum.fraction, start=start, end=end),
-                                       progress, lambda share: f"foot height {share:.0%} at the sole" if share < 1 else ""))
-    if cfg.dynamics.ramp:
-        start, end = cfg.dynamics.ramp
-        followers.append(FollowSamples("follow_dynamics_strength",
-                                       functools.partial(curriculum.fraction, start=start, end=end), progress,
-                                       lambda strength: f"randomization at {strength:.0%}" if strength < 1 else ""))
+    for method, span, shown in (("follow_sole_share", cfg.robot.foot_height_ramp, "foot height {}% at the sole"),
+                                ("follow_dynamics_strength", cfg.dynamics.ramp, "randomization at {}%")):
+        if span:
+            followers.append(FollowSamples(method, functools.partial(curriculum.fraction, start=span[0], end=span[1]),
+                                           progress, lambda share, shown=shown: shown.format(min(round(share * 100), 99)) if share < 1 else ""))
     return followers
+
 
 def _plain(value: Any) -> Any:
     if isinstance(value, (np.floating, np.integer)):

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import conditioning, config, metrics, render, reward, schema
+from gaitlab import conditioning, config, metrics, render, reward, rollout_config, schema
 from gaitlab.cli import app
 from gaitlab.config import compose, load, save
 from gaitlab.envs.biped import SineGaitEnv
@@ -189,9 +189,9 @@ def test_the_grid_holds_the_papers_styles_and_commands_inside_the_range():
 def test_a_points_config_is_the_one_that_loading_the_run_with_its_values_gives(tmp_path):
     path = tmp_path / "config.yaml"
     config.save(compose([*RANGED, "dynamics=randomized"]), path)
-    nominal = load(path, config.as_deployed([]), allow_groups=True)
+    nominal = load(path, rollout_config.as_deployed([]), allow_groups=True)
     for point in [*grid_points(nominal)[::40], *random_points(nominal, 2)]:
-        overrides = config.as_deployed([f"{key}={value}" for key, value in point.items()])
+        overrides = rollout_config.as_deployed([f"{key}={value}" for key, value in point.items()])
         assert at_point(nominal, point) == load(path, overrides, allow_groups=True), point
     with pytest.raises(ConfigError, match="double_support_ratio"):
         at_point(nominal, {"style.double_support_ratio": 1.5})

@@ -201,8 +201,8 @@ def test_a_ramped_run_draws_each_episode_at_the_strength_of_its_samples_from_the
         compose([*RANDOMIZED, "dynamics.ramp=[5,5]"])
     with pytest.raises(ConfigError, match="dynamics.ramp.*ramps nothing on the nominal model"):
         compose(["dynamics.ramp=[0,5]"])
-    with pytest.raises(ConfigError, match=r"dynamics.ramp.*must end by train.total_timesteps \(4096\)"):
-        compose([*RANDOMIZED, "dynamics.ramp=[0,5000]", "train.total_timesteps=4096"])
+    with pytest.raises(ConfigError, match=r"dynamics.ramp.*must end by 4096 samples, where the last rollout"):
+        compose([*RANDOMIZED, "dynamics.ramp=[0,5000]", "train.total_timesteps=8192"])
 
 
 def test_a_push_of_no_strength_leaves_the_commanded_path_on_its_way():

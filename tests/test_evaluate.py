@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from gaitlab import metrics, policies, reference
+from gaitlab import metrics, policies, reference, rollout_config
 from gaitlab.cli import app
 from gaitlab.config import compose, load
 from gaitlab.errors import RunFolderError
@@ -127,6 +127,7 @@ def test_cli_eval_prints_the_means_and_the_folder(tiny_run):
     (["eval", "{run}", "ppo=paper"], "ppo=paper: a training setting, which a trained policy's rollouts do not use"),
     (["eval", "{run}", "train.total_timesteps=5"], "train.total_timesteps=5: a training setting"),
     (["eval", "{run}", "robot.foot_height_ramp=[0,5]"], "robot.foot_height_ramp=[0,5]: a training setting"),
+    (["eval", "{run}", "dynamics.ramp=[0,5]"], "dynamics.ramp=[0,5]: a training setting"),
 ])
 def test_cli_eval_errors_are_one_line_with_exit_code_2(tiny_run, args, message):
     result = CliRunner().invoke(app, [arg.format(run=tiny_run) for arg in args])
@@ -186,5 +187,5 @@ def test_an_evaluation_runs_on_the_nominal_model_unless_it_asks_for_other_dynami
     short = ["task.episode_steps=20"]
     assert evaluate(run, 1, short, out=tmp_path / "a")["dynamics"] == "nominal"
     assert evaluate(run, 1, [*short, "dynamics=randomized"], out=tmp_path / "b")["dynamics"] == "randomized"
-    assert config.as_deployed(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "robot.foot_height_ramp=null",
+    assert rollout_config.as_deployed(["dynamics.friction=[0.3,0.3]"]) == ["dynamics=nominal", "robot.foot_height_ramp=null",
                                                                      "dynamics.friction=[0.3,0.3]"]

@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from gaitlab import config
+from gaitlab import config, rollout_config
 from gaitlab.config import compose
 from gaitlab.errors import ConfigError, ModelLoadError
 from tests.helpers import TINY
@@ -324,12 +324,15 @@ def test_a_foot_height_ramp_moves_training_from_the_origin_to_the_sole_and_evalu
     assert events.index(("measure", 1.0)) < events.index(("follow", 1.0))
     # Its policy is measured at the origin as any other (a rollout follows no ramp).
     run = next(tmp_path.iterdir())
-    at_origin = config.load(run / "config.yaml", config.as_deployed(["robot.foot_height_at=origin",
+    at_origin = config.load(run / "config.yaml", rollout_config.as_deployed(["robot.foot_height_at=origin",
                                                                       "robot.foot_height_offset=0.03"]), allow_groups=True)
     assert (at_origin.robot.foot_height_at, at_origin.robot.foot_height_ramp) == ("origin", None)
     with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must be \[start, end\]"):
         compose(["robot=booster_t1", "robot.foot_height_ramp=[5,5]"])
     with pytest.raises(ConfigError, match="robot.foot_height_ramp.*give robot.foot_height_at=sole"):
         compose(["robot.foot_height_ramp=[0,5]"])  # Cassie imitates at the origin
-    with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must end by train.total_timesteps \(4096\)"):
-        compose(["robot=booster_t1", "robot.foot_height_ramp=[0,5000]", "train.total_timesteps=4096"])
+    # The training envs follow the ramp at each rollout's start: it must end by the last one's (2048 - 256).
+    compose(["robot=booster_t1", *TINY, "robot.foot_height_ramp=[0,1792]", "train.total_timesteps=2048"])
+    with pytest.raises(ConfigError, match=r"robot.foot_height_ramp.*must end by 1792 samples, where the last "
+                                          r"rollout of train.total_timesteps=2048 starts"):
+        compose(["robot=booster_t1", *TINY, "robot.foot_height_ramp=[0,1793]", "train.total_timesteps=2048"])

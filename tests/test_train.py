@@ -276,6 +276,18 @@ def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it
         branch(checkpoint, ["train.total_timesteps=1536"])
 
 
+def test_a_branch_that_sets_a_span_begun_before_it_says_how_far_along_it_starts(capsys):
+    from gaitlab.resume import _note_spans_begun
+    trained = compose(["robot=booster_t1"])
+    ramped = compose(["robot=booster_t1", "robot.foot_height_ramp=[0,1000000]"])
+    _note_spans_begun(trained, ramped, 250000)
+    assert capsys.readouterr().err == ("gaitlab: note: robot.foot_height_ramp=[0, 1000000] counts samples from the "
+                                       "source run's start: the branch starts at 250000, 25% of the way along it\n")
+    _note_spans_begun(ramped, ramped, 250000)  # the source's own ramp (and curriculum): nothing new
+    _note_spans_begun(trained, compose(["robot=booster_t1", "robot.foot_height_ramp=[500000,1000000]"]), 250000)
+    assert capsys.readouterr().err == ""  # a ramp still ahead of the branch
+
+
 def test_a_branch_needs_a_checkpoint_file(trained_run):
     from gaitlab.errors import RunFolderError
     from gaitlab.resume import branch

@@ -102,7 +102,8 @@ class SineGaitEnv(gym.Env):
         return self.data.qvel[self.layout.root_qvel]
 
     def foot_heights(self) -> np.ndarray:
-        """[left, right] foot heights h_foot (m), at the robot's `foot_height_at` point less its offset."""
+        """[left, right] foot heights h_foot (m), at the robot's `foot_height_at` point less its offset; in
+        training along a foot-height ramp, `sole_share` of the way from the origin to the sole."""
         return foot_heights(self.model, self.data, self.layout, self.config.robot, self.sole_share)
 
     def foot_vertical_velocities(self) -> np.ndarray:
