@@ -60,6 +60,8 @@ robot:
   - left-foot
   - right-foot
   foot_height_offset: 0.055
+  foot_height_at: origin
+  foot_height_ramp: null
   motors:
   - left-hip-roll
   - left-hip-yaw
@@ -208,6 +210,7 @@ dynamics:
   push_force: null
   push_duration: 0.2
   push_recovery: null
+  ramp: null
 task:
   episode_steps: 600
   tracking_radius: 0.6
@@ -217,6 +220,7 @@ task:
   stepping_pose: 0.0
   max_velocity_scale: null
   observe_path_offset: false
+  observe_last_action: false
 train:
   total_timesteps: 4194304
   seed: 0
