@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gaitlab.errors import ConfigError, first_line
-from gaitlab.rules import LEG_SCALE_ALLOWED, is_number, validate
+from gaitlab.rules import LEG_SCALE_ALLOWED, is_number, trained_samples, validate
 from gaitlab.schema import COMMAND_KEYS, GROUPS, STYLE_KEYS, Config, StyleConfig, bounds, is_range
 
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,
@@ -312,13 +312,6 @@ def experiment(cfg: Config, seed: bool = True) -> dict[str, Any]:
 
 def _frozen(value: Any) -> Any:
     return tuple(_frozen(item) for item in value) if isinstance(value, list) else value
-
-
-def trained_samples(cfg: Config, start: int = 0) -> int:
-    """Where a run from `start` samples stops: train.total_timesteps, rounded up to whole rollouts
-    (ppo.n_steps x train.n_envs), as SB3 learns them."""
-    rollout, left = cfg.ppo.n_steps * cfg.train.n_envs, cfg.train.total_timesteps - start
-    return start + max(0, -(-left // rollout)) * rollout
 
 
 def to_yaml(cfg: Config) -> str:

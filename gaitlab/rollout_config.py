@@ -6,13 +6,14 @@ from __future__ import annotations
 import dataclasses
 
 from gaitlab.config import override_key
+from gaitlab.curriculum import FOLLOWED_SPANS
 from gaitlab.errors import ConfigError
 from gaitlab.schema import Config
 
 # Sections that a rollout does not read (but train.device: where the policy runs).
 TRAINING_ONLY_SECTIONS = ("ppo", "train", "run")
 # Keys of the other sections that only the training envs follow, as the samples grow.
-TRAINING_ONLY_KEYS = ("robot.foot_height_ramp", "dynamics.ramp")
+TRAINING_ONLY_KEYS = tuple(key for key in FOLLOWED_SPANS if key.split(".")[0] not in TRAINING_ONLY_SECTIONS)
 
 
 def check_overrides(overrides: list[str] | tuple[str, ...]) -> None:

@@ -29,11 +29,17 @@ def _a_span_or(otherwise: str) -> str:
     return f"must be [start, end], samples with 0 <= start < end, or null to {otherwise}"
 
 
+def trained_samples(cfg: Config, start: int = 0) -> int:
+    """Where a run from `start` samples stops: train.total_timesteps, rounded up to whole rollouts
+    (ppo.n_steps x train.n_envs), as SB3 learns them."""
+    rollout, left = cfg.ppo.n_steps * cfg.train.n_envs, cfg.train.total_timesteps - start
+    return start + max(0, -(-left // rollout)) * rollout
+
+
 def _last_rollout_start(cfg: Config) -> int:
     """Samples at the start of training's last rollout, the last moment the training envs follow the
-    samples (gaitlab.callbacks.FollowSamples): PPO learns whole rollouts up to train.total_timesteps."""
-    rollout = cfg.ppo.n_steps * cfg.train.n_envs
-    return -(-cfg.train.total_timesteps // rollout) * rollout - rollout
+    samples (gaitlab.callbacks.FollowSamples)."""
+    return trained_samples(cfg) - cfg.ppo.n_steps * cfg.train.n_envs
 
 
 def _ends_by_the_budget(value: Any, cfg: Config) -> bool:
