@@ -106,10 +106,10 @@ def train(
                                                "it; with resume=, the one it would go on with) and create "
                                                "nothing.")] = False,
 ) -> None:
-    """Train one PPO policy; the run folder goes to runs/<name>/.
+    """Train one PPO policy; the run folder goes to <run.root>/<name>/ (run.root=runs by default).
 
-    resume=RUN continues an interrupted run from its last checkpoint (KEY=VALUE overrides such as
-    train.total_timesteps=... still apply). resume=RUN/checkpoints/step_N.zip starts a new run
+    resume=RUN continues an interrupted run from its last checkpoint, or a finished one given a larger
+    train.total_timesteps=... (train.* overrides apply). resume=RUN/checkpoints/step_N.zip starts a new run
     (run.name=..., default RUN-from-N) from that checkpoint with the overrides, e.g.
     ppo.desired_kl=0.01, and leaves RUN as it was.
     """
@@ -122,7 +122,8 @@ def train(
         if dry_run:
             cfg = resuming.planned_config(resume, rest) if resume else compose(rest)
             training.check_can_train(cfg)  # a new run's (planned_config has checked a resume's)
-            folder = Path(cfg.run.root) / (cfg.run.name or training.run_name(cfg))  # a new name ends in the time
+            folder = (Path(resume) if resume and Path(resume).suffix != ".zip"  # a resume writes where the run is
+                      else Path(cfg.run.root) / (cfg.run.name or training.run_name(cfg)))  # a new name ends in the time
             print(f"{to_yaml(cfg)}# the run's folder: {folder}")
             return
         if resume is None:

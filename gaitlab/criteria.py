@@ -153,24 +153,24 @@ def first_success(episodes: pd.DataFrame, threshold: float = SUCCESS_SURVIVAL_ST
     return float(row["timesteps"]), float(row["wall_s"])
 
 
-def goals(grid: pd.DataFrame, episode_steps: int) -> list[str]:
-    """The any-style goals measured on a grid.csv table, one line each: the share of points that
-    survive every episode, track the command within WALK_VELOCITY_ERROR, hit the asked
-    clearance and stride period (clearance_in_style, period_in_style), and do all of
-    these: walk in style (in_style, per point); the double-support fraction by Δh/h."""
-    count = len(grid)
+def goals(grid: pd.DataFrame, trained: Config) -> list[str]:
+    """The any-style goals measured on a grid.csv table of a run trained with `trained`, one line each:
+    the share of points that survive every episode, track the command within WALK_VELOCITY_ERROR, hit
+    the asked clearance and stride period (clearance_in_style, period_in_style, at the run's robot's
+    scale), and do all of these: walk in style (in_style, per point); the double-support fraction by Δh/h."""
+    count, episode_steps, leg_scale = len(grid), trained.task.episode_steps, trained.robot.leg_scale
 
     def share(met: pd.Series, what: str) -> str:
         return f"{what}: {int(met.sum())} of {count} points ({met.mean():.0%})"
 
     survived = grid.survival_min >= episode_steps
     tracked = grid.velocity_error <= WALK_VELOCITY_ERROR
-    clearance = pd.Series(clearance_in_style(grid.clearance, grid.clearance_target), index=grid.index)
+    clearance = pd.Series(clearance_in_style(grid.clearance, grid.clearance_target, leg_scale), index=grid.index)
     period = pd.Series(period_in_style(grid.stride_period, grid.stride_period_target), index=grid.index)
     lines = [share(survived, f"survive {episode_steps} steps in every episode"),
              share(tracked, f"velocity error <= {WALK_VELOCITY_ERROR:g} m/s")
              + f"; median {grid.velocity_error.median():.3f} m/s",
-             share(clearance, f"clearance within {CLEARANCE_TOLERANCE:g} m of the asked"),
+             share(clearance, f"clearance within {CLEARANCE_TOLERANCE * leg_scale:.3g} m of the asked"),
              share(period, f"stride period within {PERIOD_TOLERANCE:.0%} of the asked"),
              share(survived & tracked & clearance & period, "in style (all four)")]
     measured = grid.dropna(subset=["double_support_fraction"])
@@ -221,6 +221,3 @@ def single_style_comparison(grid: pd.DataFrame, single: Mapping[str, tuple[Confi
     columns = ["policy", *metrics.STYLE_COLUMNS, *metrics.COMMAND_COLUMNS,
                *[f"{metric}_{side}" for metric in COMPARED_METRICS for side in ("any", "single", "within")]]
     return pd.DataFrame(rows, columns=columns)
-
-
-# A conditioned policy at a paper style, against the fixed-style policy of that style (the goal: within 10 %).

@@ -151,7 +151,7 @@ def evaluate_grid(run: Path | str, episodes: int = 3, out: Path | str | None = N
         progress.close()
     grid = pd.DataFrame(rows, columns=list(GRID_COLUMNS))
     folder = Path(out or (paths.eval if off_grid is None else paths.eval / EVAL_OFF_GRID))
-    measured = criteria.goals(grid, trained.task.episode_steps)
+    measured = criteria.goals(grid, trained)
     write_atomic(folder / EVAL_GRID, grid.to_csv(index=False))
     record = {**provenance(source, [], cfg.dynamics.name), "episodes": episodes,
               "points": "grid" if off_grid is None else f"{off_grid} drawn from the run's ranges, seed 0",

@@ -4,6 +4,7 @@ same policy (its logs kept once per sample, the robot it was trained on)."""
 
 from __future__ import annotations
 
+import itertools
 import sys
 from pathlib import Path
 
@@ -17,12 +18,17 @@ from gaitlab.callbacks import best_timesteps
 from gaitlab.config import override_key
 from gaitlab.envs.observation import observation_size
 from gaitlab.errors import ConfigError, RunFolderError, first_line
+from gaitlab.rules import check_ramps_end
 from gaitlab.runs import (COMPLETED, INTERRUPTED, RunPaths, append_history, being_trained, checkpoint_path,
                           checkpoint_timesteps, checkpoints, command_line, create_run_folder, open_run, read_csv,
                           read_status, truncate_csv, write_atomic, write_status)
 from gaitlab.schedules import KLAdaptiveRate, learning_rate
 from gaitlab.schema import GROUPS, Config
-from gaitlab.train import ADAM_KERNEL, build_ppo, check_can_train, learn
+from gaitlab.train import ADAM_KERNEL, algorithm_settings, build_ppo, check_can_train, learn, seed_from
+
+
+# What a branch cannot change: the checkpoint's policy is built with them.
+POLICY_KEYS = ("ppo.policy_kwargs.net_arch", "ppo.policy_kwargs.activation_fn", "ppo.normalize_observations")
 
 
 def resume(path: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
@@ -124,6 +130,7 @@ def _check_can_go_on(run: RunPaths, status: dict, timesteps: int, before: Config
     if complete and status.get("stopped") and not (asked is None or (rule is not None and asked > rule)):
         raise RunFolderError(f"{run.root} is complete: {status['stopped']}, at {ended} samples; to train it on, "
                              f"add train.stop_after_in_style=null (or a K above {rule})")
+    check_ramps_end(cfg, timesteps)
 
 
 def branch(checkpoint: Path | str, overrides: list[str] | tuple[str, ...] = ()) -> RunPaths:
@@ -179,7 +186,13 @@ def _branch_config(checkpoint: Path, overrides) -> tuple[RunPaths, Config, int]:
                           f"config's env gives {observes} (style.observed, task.observe_path_offset and "
                           "task.observe_last_action add to them); a branch keeps the policy: train a new run from "
                           f"scratch instead (the source's command is in {source.root / 'command.txt'})")
+    network = [key for key in config_module.changed_keys(trained, cfg) if key.startswith(POLICY_KEYS)]
+    if network:
+        raise ConfigError(f"{network[0]}: a branch keeps the checkpoint's policy network (its size, activation "
+                          "and observation normalization); train a new run from scratch instead "
+                          f"(the source's command is in {source.root / 'command.txt'})")
     check_can_train(cfg)
+    check_ramps_end(cfg, timesteps)
     _note_spans_begun(trained, cfg, timesteps)
     return source, cfg, timesteps
 
@@ -221,7 +234,8 @@ def _load_latest_checkpoint(run: RunPaths, cfg: Config, venv) -> tuple[PPO, int,
     errors = []
     for timesteps, path in reversed(found):
         try:
-            model = PPO.load(path, env=venv, device=cfg.train.device)
+            model = PPO.load(path, env=venv, device=cfg.train.device, seed=seed_from(cfg, timesteps),
+                             **algorithm_settings(cfg))
         except Exception as error:  # a torn or foreign file: fall back to the one before
             errors.append(f"{path.name}: {type(error).__name__}: {first_line(error)}")
             print(f"gaitlab: skipping unreadable checkpoint {path} ({type(error).__name__})", file=sys.stderr)
@@ -246,6 +260,10 @@ def _discard_later_best(run: RunPaths, timesteps: int) -> str | None:
     if kept is None or kept <= timesteps:
         return None
     aside = run.best.with_name(f"best.from-{kept}.set-aside")
+    for again in itertools.count(2):  # set aside once before (a resume from the same checkpoint): keep both
+        if not aside.exists():
+            break
+        aside = run.best.with_name(f"best.from-{kept}.set-aside-{again}")
     run.best.rename(aside)
     return aside.name
 

@@ -19,7 +19,9 @@ def _positive_or_null(value: Any, cfg: "Config") -> bool:
     return value is None or value > 0
 
 
-ACTIVATIONS = ("relu", "tanh", "elu")
+ACTIVATIONS = {"relu": "ReLU", "tanh": "Tanh", "elu": "ELU"}  # ppo.policy_kwargs.activation_fn -> torch.nn's
+
+
 
 def _samples_span(value: Any, cfg: Config) -> bool:
     return value is None or (len(value) == 2 and 0 <= value[0] < value[1])
@@ -36,19 +38,25 @@ def trained_samples(cfg: Config, start: int = 0) -> int:
     return start + max(0, -(-left // rollout)) * rollout
 
 
-def _last_rollout_start(cfg: Config) -> int:
-    """Samples at the start of training's last rollout, the last moment the training envs follow the
-    samples (gaitlab.callbacks.FollowSamples)."""
-    return trained_samples(cfg) - cfg.ppo.n_steps * cfg.train.n_envs
+# Ramps that training must complete, and what it would otherwise never meet.
+RAMPS_TO_COMPLETE = {"robot.foot_height_ramp": "the sole", "dynamics.ramp": "the full ranges"}
 
 
-def _ends_by_the_budget(value: Any, cfg: Config) -> bool:
-    return value is None or value[1] <= _last_rollout_start(cfg)
-
-
-def _ending_by_the_budget(what: str) -> Callable[[Config], str]:
-    return lambda cfg: (f"must end by {_last_rollout_start(cfg)} samples, where the last rollout of "
-                        f"train.total_timesteps={cfg.train.total_timesteps} starts, or training never meets {what}")
+def check_ramps_end(cfg: Config, start: int = 0) -> None:
+    """Each of RAMPS_TO_COMPLETE must end by the start of the last rollout of a training from `start`
+    samples (a resume goes on in whole rollouts from its checkpoint), the last moment the training
+    envs follow the samples (gaitlab.callbacks.FollowSamples)."""
+    rollout = cfg.ppo.n_steps * cfg.train.n_envs
+    last = trained_samples(cfg, start) - rollout
+    for key, what in RAMPS_TO_COMPLETE.items():
+        span = _value_at(cfg, key)
+        if span is None or span[1] <= last:
+            continue
+        whole = start + (-(-(span[1] - start) // rollout) + 1) * rollout  # the smallest budget that completes it
+        since = f" from the checkpoint at {start}" if start else ""
+        raise ConfigError(f"{key}={list(span)}: must end by {last} samples, where the last rollout of "
+                          f"train.total_timesteps={cfg.train.total_timesteps}{since} starts, or training never "
+                          f"meets {what}; end it sooner or give train.total_timesteps={whole}")
 
 
 def _one_per_motor(value: Any, cfg: "Config") -> bool:
@@ -59,12 +67,14 @@ def _a_pair(value: Any, cfg: "Config") -> bool:
     return len(value) == 2
 
 
+CASSIE_HIP_HEIGHT = 0.916  # m, Cassie's hip-pitch joints over the floor in Menagerie's standing keyframe
+
+
 def hip_height(cfg: "Config") -> float:
     """The robot's hip-pitch height (m), by the definition of `robot.leg_scale`."""
     return cfg.robot.leg_scale * CASSIE_HIP_HEIGHT
 
 
-CASSIE_HIP_HEIGHT = 0.916  # m, Cassie's hip-pitch joints over the floor in Menagerie's standing keyframe
 # m/s: Cassie's fastest, its 100 m run in 24.73 s (Guinness World Records, 2022); on another robot times
 # sqrt(robot.leg_scale), as its commands are scaled (gaitlab.config.scale_to_robot).
 CASSIE_TOP_SPEED = 4.0
@@ -77,11 +87,16 @@ def top_speed(cfg: "Config") -> float:
 
 def _under_top_speed(value: Any, cfg: "Config") -> bool:
     return max(abs(v) for v in bounds(value)) <= top_speed(cfg)
+
+
 LEG_SCALE_ALLOWED = "must be a number > 0 (the robot's hip-pitch height over Cassie's)"
 
 # What the schema's types cannot check, one rule per line: (key, check(value, cfg), what is allowed:
 # a text, or a function of the config giving it). A broken rule is one line: "key=value: allowed".
+# The rollout's sizes come first: later rules divide by them.
 RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config], str]"], ...] = (
+    *((f"train.{key}", _positive, "must be a positive integer") for key in ("total_timesteps", "n_envs", "checkpoint_every")),
+    *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
     ("robot.leg_scale", _positive, LEG_SCALE_ALLOWED),
     *((f"robot.{key}", _one_per_motor, lambda cfg: f"needs one number per motor ({len(cfg.robot.motors)}: robot.motors)")
       for key in ("kp", "kd", "nominal_targets", "torque_limits")),
@@ -99,7 +114,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("robot.foot_height_ramp", _samples_span, _a_span_or("imitate at the sole throughout")),
     ("robot.foot_height_ramp", lambda value, cfg: value is None or cfg.robot.foot_height_at == "sole",
      "moves the imitated foot height from the origin to the sole: give robot.foot_height_at=sole (or null)"),
-    ("robot.foot_height_ramp", _ends_by_the_budget, _ending_by_the_budget("the sole")),
     ("robot.action_limit", _positive, "must be > 0 (rad: the largest PD target offset an action gives)"),
     *((f"robot.{key}", _a_pair, "needs two names, [left, right]") for key in ("feet", "hip_pitch_joints")),
     ("robot.home_base", lambda value, cfg: len(value) == 7, "needs 7 numbers: [x, y, z, qw, qx, qy, qz]"),
@@ -126,7 +140,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("task.stepping_pose", lambda value, cfg: 0 <= value <= 0.4, "must be in [0, 0.4] rad of hip pitch (0: the standing pose)"),
     ("task.max_velocity_scale", _positive_or_null, "must be a positive speed in m/s, or null for the paper's scale"),
     ("task.episode_steps", _positive, "must be a positive integer"),
-    *((f"train.{key}", _positive, "must be a positive integer") for key in ("total_timesteps", "n_envs", "checkpoint_every")),
     ("train.seed", lambda value, cfg: 0 <= value < 2**32, "must be an integer in [0, 2**32 - 1]"),
     ("train.eval_episodes", lambda value, cfg: value >= 0, "must be >= 0"),
     ("train.eval_every", lambda value, cfg: value >= 0, "must be >= 0 (0 = no evaluations)"),
@@ -135,7 +148,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("train.stop_after_in_style", lambda value, cfg: not value or cfg.train.eval_every > 0,
      "needs evaluations during training (train.eval_every > 0)"),
     *((f"train.{key}", _positive_or_null, "must be a positive integer or null (all cores)") for key in ("threads", "torch_threads")),
-    *((f"ppo.{key}", _positive, "must be a positive integer") for key in ("n_steps", "batch_size", "n_epochs")),
     ("ppo.learning_rate", _positive, "must be > 0"),
     ("ppo.gamma", lambda value, cfg: 0 < value <= 1, "must be in (0, 1] (the discount per control step)"),
     ("ppo.gae_lambda", lambda value, cfg: 0 <= value <= 1, "must be in [0, 1]"),
@@ -150,7 +162,6 @@ RULES: tuple[tuple[str, Callable[[Any, "Config"], bool], "str | Callable[[Config
     ("dynamics.ramp", _samples_span, _a_span_or("draw from the full ranges throughout")),
     ("dynamics.ramp", lambda value, cfg: value is None or not cfg.dynamics.is_nominal,
      "ramps nothing on the nominal model, which draws nothing: give dynamics=randomized (or null)"),
-    ("dynamics.ramp", _ends_by_the_budget, _ending_by_the_budget("the full ranges")),
     ("ppo.target_kl", _positive_or_null, "must be > 0, or null for no early stop"),
     ("ppo.policy_kwargs.activation_fn", lambda value, cfg: value in ACTIVATIONS, f"must be one of: {', '.join(ACTIVATIONS)}"),
     *((f"dynamics.{key}", lambda value, cfg: value is None or (len(value) == 2 and 0 <= value[0] <= value[1]),
@@ -186,8 +197,10 @@ def validate(cfg: Config) -> None:
             _check_value(f"{section}.{key}", getattr(getattr(cfg, section), key))
     for key, check, allowed in RULES:
         value = _value_at(cfg, key)
-        _require(check(value, cfg), key, list(value) if isinstance(value, (list, tuple)) else value,
-                 allowed(cfg) if callable(allowed) else allowed)
+        if not check(value, cfg):  # the text only now: a function of it may need what a later rule checks
+            shown = list(value) if isinstance(value, (list, tuple)) else value
+            raise ConfigError(f"{key}={shown}: {allowed(cfg) if callable(allowed) else allowed}")
+    check_ramps_end(cfg)
     if cfg.ppo.learning_rate_half_life and cfg.ppo.desired_kl:
         raise ConfigError(f"ppo.learning_rate_half_life={cfg.ppo.learning_rate_half_life} and ppo.desired_kl="
                           f"{cfg.ppo.desired_kl} both set the learning rate; set one of them to null")

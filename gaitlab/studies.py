@@ -28,7 +28,7 @@ from gaitlab import config as config_module
 from gaitlab.config import override_key, studies_dir
 from gaitlab.errors import ConfigError
 from gaitlab.rules import validate
-from gaitlab.schema import Config
+from gaitlab.schema import GROUPS, Config
 
 STUDY_KEYS = ("description", "overrides", "seeds", "variants")
 VARIANT_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")  # becomes part of a folder name
@@ -154,6 +154,7 @@ def compose_jobs(jobs: list[Job]) -> dict[str, Config]:
     for job in jobs:
         if job.variant not in by_variant:
             by_variant[job.variant] = config_module.compose(job.overrides)
+            _check_distinct(by_variant, job.variant)
         cfg = copy.deepcopy(by_variant[job.variant])
         configs[job.name] = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=job.seed))
         validate(configs[job.name])
@@ -194,9 +195,10 @@ def _override_list(value: Any, where: str) -> tuple[str, ...]:
 def _seeds(value: Any, where: str) -> tuple[int, ...]:
     if isinstance(value, int) and not isinstance(value, bool) and value > 0:
         return tuple(range(value))
-    if isinstance(value, list) and value and all(isinstance(s, int) and not isinstance(s, bool) for s in value):
+    if (isinstance(value, list) and value and all(isinstance(s, int) and not isinstance(s, bool) for s in value)
+            and len(set(value)) == len(value)):
         return tuple(value)
-    raise ConfigError(f"{where}: 'seeds' must be a positive count or a list of integers")
+    raise ConfigError(f"{where}: 'seeds' must be a positive count or a list of distinct integers")
 
 
 def _check_overrides(study: Study, overrides: tuple[str, ...]) -> None:
@@ -208,6 +210,18 @@ def _check_overrides(study: Study, overrides: tuple[str, ...]) -> None:
                               f"pick another study or train the run alone with gaitlab train")
         if key in SET_BY_STUDY:
             raise ConfigError(f"{override}: the study sets {key} itself ({SET_BY_STUDY[key]})")
+
+
+def _check_distinct(by_variant: dict[str, Config], variant: str) -> None:
+    """Refuses a variant that is the same experiment as an earlier one (an override of the key that
+    tells them apart, e.g. style.clearance in a study of style options): a study's variants differ."""
+    labels = {f"{group}.name" for group in GROUPS}
+    experiment = {k: v for k, v in config_module.experiment(by_variant[variant], seed=False).items() if k not in labels}
+    for other, cfg in by_variant.items():
+        same = {k: v for k, v in config_module.experiment(cfg, seed=False).items() if k not in labels} == experiment
+        if other != variant and same:
+            raise ConfigError(f"variants {other} and {variant} would be the same experiment with these overrides "
+                              "(one sets what tells them apart); drop it, or train the run alone with gaitlab train")
 
 
 def _positive_int(key: str, value: str) -> int:

@@ -96,20 +96,20 @@ def style_comparison_markdown(table: pd.DataFrame, conditioned: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def save_style_maps(mapped: Mapping[str, tuple[pd.DataFrame, int]],
+def save_style_maps(mapped: Mapping[str, tuple[pd.DataFrame, Config]],
                     single: Mapping[str, tuple[Config, Mapping[str, float]]], folder: Path) -> list[Path]:
     """Writes each grid-evaluated run's style map and goals into `folder`, and its comparison with the
     fixed-style policies at its grid points; returns the files written.
 
     Args:
-        mapped: run name -> (its grid.csv, its task.episode_steps).
+        mapped: run name -> (its grid.csv, the config it was trained with).
         single: fixed-style policy name -> (the config it was evaluated with, its mean metrics).
     """
     written = []
-    for name, (grid, episode_steps) in mapped.items():
+    for name, (grid, trained) in mapped.items():
         stem = "style_map" if len(mapped) == 1 else f"style_map_{name}"
-        written += save_figure(style_map_figure(grid, episode_steps, name), folder / stem)
-        measured = "\n".join(f"- {line}" for line in goals(grid, episode_steps))
+        written += save_figure(style_map_figure(grid, trained.task.episode_steps, name), folder / stem)
+        measured = "\n".join(f"- {line}" for line in goals(grid, trained))
         write_atomic(folder / f"{stem}.md", f"# {name}: the any-style goals on eval/grid.csv\n\n{measured}\n")
         written.append(folder / f"{stem}.md")
         table = single_style_comparison(grid, single)

@@ -36,9 +36,9 @@ LEGACY_JOBS_FILE = "summary.csv"  # the name before gaitlab plot's summary.csv t
 FINAL_COLUMNS = ("survival_steps", "imitation_nominal", "performance")
 JOB_COLUMNS = ["run", "variant", "seed", "state", "samples", *FINAL_COLUMNS, "wall_s", "error"]
 # Training samples/s by (sim, ppo) option: stage (5) of `gaitlab bench sim=S ppo=P` on an idle 2-core
-# machine (docs/performance.md). Other pairs count at their sim's ppo=paper rate, else sim=paper's.
+# machine (docs/studies.md's table; its runs in docs/performance.md). Other pairs count at their sim's ppo=paper rate, else sim=paper's.
 MEASURED_SAMPLES_PER_SECOND = {("paper", "paper"): 581.0, ("fast", "paper"): 1267.0, ("fast", "stable"): 1766.0}
-MEASURED_WHERE = "gaitlab bench's training rate on an idle 2-core machine (docs/performance.md)"
+MEASURED_WHERE = "gaitlab bench's training rate on an idle 2-core machine (docs/studies.md)"
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatis
 # HalvingRate and KLAdaptiveRate also for the checkpoints that pickled them as gaitlab.train.* (gaitlab.schedules).
 from gaitlab.schedules import ActionStdBounds, HalvingRate, KLAdaptiveLearningRate, KLAdaptiveRate, learning_rate  # noqa: F401
 from gaitlab.progress import Progress
+from gaitlab.rules import ACTIVATIONS
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
                           append_history, checkpoints, command_line, evaluated_checkpoints, create_run_folder,
                           new_run_name, write_atomic, write_status)
@@ -41,7 +42,6 @@ PROGRESS_COLUMNS = ["time/total_timesteps", "time/iterations", "time/fps", "time
                     "train/std"]
 CHECKPOINTS_KEPT = 3
 TENSORBOARD_FOLDER = "tensorboard"
-ACTIVATION_MODULES = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh, "elu": torch.nn.ELU}  # gaitlab.rules.ACTIVATIONS
 # torch's fused CPU kernel for Adam: the same update as SB3's default, about 20% faster (docs/performance.md).
 ADAM_KERNEL = {"fused": True}
 
@@ -82,26 +82,26 @@ def _short_value(value) -> str:
 
 def build_ppo(cfg: Config, venv) -> PPO:
     """SB3 PPO with the config's keyword arguments (the paper's: conf/ppo/paper.yaml)."""
+    return PPO("MlpPolicy", venv, learning_rate=learning_rate(cfg), policy_kwargs=policy_kwargs(cfg),
+               seed=cfg.train.seed, device=cfg.train.device, verbose=0, **algorithm_settings(cfg))
+
+
+def algorithm_settings(cfg: Config) -> dict[str, Any]:
+    """PPO's settings from the config but for its learning rate, policy and seed: what a loaded checkpoint
+    must be given again (SB3's load keeps the saved ones), so that a branch trains with its own."""
     ppo = cfg.ppo
-    return PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=ppo.n_steps,
-        batch_size=ppo.batch_size,
-        n_epochs=ppo.n_epochs,
-        learning_rate=learning_rate(cfg),
-        gamma=ppo.gamma,
-        gae_lambda=ppo.gae_lambda,
-        clip_range=ppo.clip_range,
-        ent_coef=ppo.ent_coef,
-        vf_coef=ppo.vf_coef,
-        max_grad_norm=ppo.max_grad_norm,
-        target_kl=ppo.target_kl,
-        policy_kwargs=policy_kwargs(cfg),
-        seed=cfg.train.seed,
-        device=cfg.train.device,
-        verbose=0,
-    )
+    return dict(n_steps=ppo.n_steps, batch_size=ppo.batch_size, n_epochs=ppo.n_epochs, gamma=ppo.gamma,
+                gae_lambda=ppo.gae_lambda, clip_range=ppo.clip_range, ent_coef=ppo.ent_coef, vf_coef=ppo.vf_coef,
+                max_grad_norm=ppo.max_grad_norm, target_kl=ppo.target_kl)
+
+
+def seed_from(cfg: Config, timesteps: int) -> int:
+    """The seed of training from `timesteps` samples on: train.seed from the start; for a resume one of
+    its own, the same for every resume from there, so that its envs' episodes and the policy's action
+    noise do not replay the run's first ones."""
+    if not timesteps:
+        return cfg.train.seed
+    return int(np.random.SeedSequence([cfg.train.seed, timesteps]).generate_state(1)[0]) % 2**31
 
 
 def policy_kwargs(cfg: Config) -> dict[str, Any]:
@@ -110,7 +110,7 @@ def policy_kwargs(cfg: Config) -> dict[str, Any]:
     normalizer = dict(features_extractor_class=ObservationNormalizer) if cfg.ppo.normalize_observations else {}
     return dict(
         net_arch=dict(pi=list(kwargs.net_arch.pi), vf=list(kwargs.net_arch.vf)),
-        activation_fn=ACTIVATION_MODULES[kwargs.activation_fn],
+        activation_fn=getattr(torch.nn, ACTIVATIONS[kwargs.activation_fn]),
         log_std_init=kwargs.log_std_init,
         optimizer_kwargs=dict(eps=1e-5, **ADAM_KERNEL),  # eps: SB3's default for Adam
         **normalizer,
@@ -151,12 +151,13 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
         *([ActionStdBounds(math.exp(cfg.ppo.policy_kwargs.log_std_init), cfg.ppo.std_half_life, cfg.ppo.std_floor)]
           if cfg.ppo.std_half_life or cfg.ppo.std_floor else []),
         *followers,
+        # Before the checkpointer: a checkpoint holds the rate adapted to the update before it.
+        *([KLAdaptiveLearningRate(cfg.ppo.desired_kl)] if cfg.ppo.desired_kl else []),
         Checkpointer(lambda: _save_checkpoint(run, model, clock), cfg.train.checkpoint_every),
         *([PeriodicEvaluation(cfg, run, clock, progress, stop)] if cfg.train.eval_every else []),
         StatusUpdater(run, clock),
         StopOnSignal(stop),
         TorchSettings(cfg),
-        *([KLAdaptiveLearningRate(cfg.ppo.desired_kl)] if cfg.ppo.desired_kl else []),
     ])
     remaining = cfg.train.total_timesteps - model.num_timesteps
     write_status(run, RUNNING, timesteps=model.num_timesteps, total_timesteps=cfg.train.total_timesteps,

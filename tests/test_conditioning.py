@@ -218,7 +218,7 @@ def test_goals_without_two_measured_ratios_say_so_instead_of_a_slope():
     grid = pd.DataFrame({"survival_min": [600], "velocity_error": [0.05], "clearance": [0.12],
                          "clearance_target": [0.12], "stride_period": [0.84], "stride_period_target": [0.84],
                          "style_double_support_ratio": [0.2], "double_support_fraction": [math.nan]})
-    assert goals(grid, 600)[5] == "double-support fraction against Δh/h: no slope (measured at fewer than two Δh/h)"
+    assert goals(grid, compose([]))[5] == "double-support fraction against Δh/h: no slope (measured at fewer than two Δh/h)"
 
 
 def test_goals_count_the_points_that_meet_each_goal():
@@ -230,13 +230,22 @@ def test_goals_count_the_points_that_meet_each_goal():
         "style_double_support_ratio": [0.2, 0.2, 0.3, 0.3],
         "double_support_fraction": [0.1, 0.2, 0.3, math.nan],
     })
-    lines = goals(grid, 600)
+    lines = goals(grid, compose([]))
     assert lines[0].endswith(": 3 of 4 points (75%)")
     assert lines[1] == "velocity error <= 0.1 m/s: 3 of 4 points (75%); median 0.075 m/s"
     assert lines[2].endswith(": 2 of 4 points (50%)")  # 0.021 m off and unmeasured miss; 0.02 m off is within
     assert lines[3].endswith(": 3 of 4 points (75%)")  # 0.76 of 0.72 is 5.6 % off; 4.8 % and exactly 5 % are within
     assert lines[4] == "in style (all four): 1 of 4 points (25%)"  # the first: then clearance, survival, velocity miss
     assert lines[5] == "double-support fraction against Δh/h: slope +1.50 (0.2: 0.150, 0.3: 0.300)"
+
+
+def test_goals_judge_the_clearance_at_the_robots_scale_as_each_point_is():
+    grid = pd.DataFrame({"survival_min": [600], "velocity_error": [0.05], "clearance": [0.065],
+                         "clearance_target": [0.0537], "stride_period": [0.56], "stride_period_target": [0.562],
+                         "style_double_support_ratio": [0.2], "double_support_fraction": [0.2]})
+    small = compose(["robot=berkeley_humanoid"])  # 0.0113 m off: within Cassie's 0.02 m, not within 0.02 x 0.447
+    assert goals(grid, compose([]))[2].endswith(": 1 of 1 points (100%)")
+    assert goals(grid, small)[2] == f"clearance within {0.02 * small.robot.leg_scale:.3g} m of the asked: 0 of 1 points (0%)"
 
 
 @pytest.mark.parametrize("metric, conditioned, single, within", [

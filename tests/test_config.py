@@ -104,6 +104,8 @@ def test_fields_are_overridable_and_typed():
     ("task.max_velocity_scale=0", "task.max_velocity_scale=0.0: must be a positive speed"),
     ("train.total_timesteps=0", "train.total_timesteps=0: must be a positive integer"),
     ("train.n_envs=-2", "train.n_envs=-2"),
+    ("train.n_envs=0", "train.n_envs=0: must be a positive integer"),  # before any rule that divides by it
+    ("ppo.n_steps=0", "ppo.n_steps=0: must be a positive integer"),
     ("train.seed=-1", "train.seed=-1: must be an integer in [0, 2**32 - 1]"),
     ("train.seed=4294967296", "train.seed=4294967296: must be an integer in [0, 2**32 - 1]"),
     ("run.name=a/b", "run.name=a/b: must be a folder name inside run.root"),

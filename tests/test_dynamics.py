@@ -12,6 +12,7 @@ import pytest
 from gaitlab.config import compose
 from gaitlab.envs.biped import SineGaitEnv
 from gaitlab.errors import ConfigError
+from gaitlab.rules import check_ramps_end
 from gaitlab.vec_env import ThreadedVecEnv
 
 RANDOMIZED = ["dynamics=randomized"]
@@ -203,6 +204,17 @@ def test_a_ramped_run_draws_each_episode_at_the_strength_of_its_samples_from_the
         compose(["dynamics.ramp=[0,5]"])
     with pytest.raises(ConfigError, match=r"dynamics.ramp.*must end by 4096 samples, where the last rollout"):
         compose([*RANDOMIZED, "dynamics.ramp=[0,5000]", "train.total_timesteps=8192"])
+
+
+def test_a_ramp_must_end_by_the_last_rollout_of_a_resume_from_within_a_rollout():
+    cfg = compose([*RANDOMIZED, "dynamics.ramp=[0,98304]", "train.total_timesteps=100000"])  # rollouts of 4096
+    check_ramps_end(cfg, 0)  # from 0 the last rollout starts at 98304
+    # An interrupt's checkpoint at 6096: rollouts go on from there, the last starting at 96208.
+    with pytest.raises(ConfigError, match=r"dynamics.ramp=\[0, 98304\]: must end by 96208 samples, where the last "
+                                          r"rollout of train.total_timesteps=100000 from the checkpoint at 6096 starts"
+                                          r".*give train.total_timesteps=104400"):
+        check_ramps_end(cfg, 6096)
+    check_ramps_end(compose([*RANDOMIZED, "dynamics.ramp=[0,98304]", "train.total_timesteps=104400"]), 6096)
 
 
 def test_a_push_of_no_strength_leaves_the_commanded_path_on_its_way():

@@ -70,6 +70,15 @@ def test_every_shipped_study_composes():
         assert len(distinct) == len(study.variants), spec
 
 
+def test_an_override_that_makes_two_variants_one_experiment_is_refused():
+    jobs = studies.expand(studies.load_study("style=clearance"), ("style.clearance=0.1",))
+    with pytest.raises(ConfigError, match="^variants clearance_0.12 and clearance_0.20 would be the same experiment"):
+        studies.compose_jobs(jobs)
+    studies.compose_jobs(studies.expand(studies.load_study("style=clearance"), ("style.period=0.72",)))  # still two
+    with pytest.raises(ConfigError, match="'seeds' must be a positive count or a list of distinct integers"):
+        studies._study_from_data("style", "x", {"variants": {"a": ["ablation=none"]}, "seeds": [0, 0]}, "x.yaml")
+
+
 def test_request_splits_study_overrides_seeds_and_resume():
     request = studies.parse_request(["style=period", "sim=fast", "seeds=3", "resume=runs/x", "run.root=/r"])
     assert request == studies.Request("style=period", ("sim=fast",), 3, Path("runs/x"), Path("/r"))

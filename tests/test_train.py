@@ -276,6 +276,25 @@ def test_a_branch_starts_a_new_run_from_a_checkpoint_and_leaves_the_source_as_it
         branch(checkpoint, ["train.total_timesteps=1536"])
 
 
+def test_a_branch_trains_with_its_own_ppo_settings_and_keeps_the_policy_network(tiny_overrides):
+    from stable_baselines3 import PPO
+
+    from gaitlab.resume import branch
+    from gaitlab.train import seed_from
+
+    source = train(compose([*tiny_overrides, "train.total_timesteps=512", "run.name=settings"]))
+    start, checkpoint = checkpoints(source)[-1]
+    run = branch(checkpoint, ["train.total_timesteps=768", "ppo.n_epochs=1", "ppo.clip_range=0.1", "ppo.gamma=0.9",
+                              "train.seed=7"])
+    model = PPO.load(run.model)  # SB3's load alone would have kept the source's 2 epochs, 0.2 and 0.99
+    assert (model.n_epochs, model.clip_range(1.0), model.gamma) == (1, pytest.approx(0.1), pytest.approx(0.9))
+    assert model.seed == seed_from(load(run.config), start) != seed_from(load(run.config), 0) == 7
+    assert model._n_updates == PPO.load(checkpoint)._n_updates + 1  # one update since, of one epoch
+    with pytest.raises(ConfigError, match="ppo.policy_kwargs.net_arch.pi: a branch keeps the checkpoint's policy network"):
+        branch(checkpoint, ["train.total_timesteps=768", "ppo.policy_kwargs.net_arch.pi=[8,8]", "run.name=wider"])
+    assert not (source.root.parent / "wider").exists()
+
+
 def test_a_branch_that_sets_a_span_begun_before_it_says_how_far_along_it_starts(capsys):
     from gaitlab.resume import _note_spans_begun
     trained = compose(["robot=booster_t1"])
@@ -424,6 +443,21 @@ def test_cli_train_dry_run_prints_the_config_and_creates_nothing(tmp_path):
     assert not (tmp_path / "runs").exists()
 
 
+def test_cli_train_dry_run_of_a_resume_names_the_folder_it_would_write(tiny_overrides, tmp_path):
+    import shutil
+
+    from typer.testing import CliRunner
+
+    from gaitlab.cli import app
+
+    run = train(compose([*tiny_overrides, "train.total_timesteps=512", "run.name=moved"]))
+    moved = tmp_path / "elsewhere"  # a copy: its config still names the run's first folder
+    shutil.copytree(run.root, moved)
+    result = CliRunner().invoke(app, ["train", f"resume={moved}", "train.total_timesteps=1024", "--dry-run"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines()[-1] == f"# the run's folder: {moved}"
+
+
 def test_a_run_goes_on_only_on_the_robot_it_was_trained_on(tiny_overrides):
     from gaitlab.resume import branch
 
@@ -435,3 +469,14 @@ def test_a_run_goes_on_only_on_the_robot_it_was_trained_on(tiny_overrides):
                                               "train robot=unitree_h1 from scratch: gaitlab train robot=unitree_h1$"):
             attempt()
     assert sorted(run.root.parent.iterdir()) == before
+
+
+def test_a_best_set_aside_twice_from_the_same_samples_keeps_both(tmp_path):
+    from gaitlab.resume import _discard_later_best
+
+    run = runs.RunPaths(tmp_path)
+    for _ in range(2):  # resumed twice from a checkpoint before the same best/
+        run.best.mkdir()
+        (run.best / runs.BEST_EVALUATION).write_text(json.dumps({"evaluation": {"timesteps": 4096}}))
+        _discard_later_best(run, 2048)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["best.from-4096.set-aside", "best.from-4096.set-aside-2"]

@@ -98,7 +98,7 @@ def save_figures(runs: Sequence[RunData], folder: Path, root: Path) -> list[Path
     if evaluated:
         written += save_figure(pelvis_paths_figure(evaluated, colors), folder / "pelvis_paths")
         written += save_figure(foot_heights_figure(evaluated, foot_heights_title(configs), colors), folder / "foot_heights")
-    mapped = {run.paths.root.name: (run.grid, run.config.task.episode_steps) for run in runs if not run.grid.empty}
+    mapped = {run.paths.root.name: (run.grid, run.config) for run in runs if not run.grid.empty}
     single = {relative_name(run.paths.root, root): (_evaluated_config(run), run.metrics["mean"]) for run in runs
               if run.grid.empty and run.metrics and not ranged(run.config.style) and not ranged(run.config.command)}
     written += style_map.save_style_maps(mapped, single, folder)

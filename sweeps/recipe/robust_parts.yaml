@@ -9,3 +9,8 @@ variants:
   no-pushes: [dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
   model-only: [dynamics.observation_noise=0, dynamics.latency=null, dynamics.encoder_offset=null,
                dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
+  # The model draws alone did not stall (0.139 m/s at 2.10 M and falling), and the encoder offsets are in
+  # every run that stalled: without them, and with them alone beside the model draws.
+  no-encoder-offset: [dynamics.encoder_offset=null]
+  model-and-offsets: [dynamics.observation_noise=0, dynamics.latency=null,
+                      dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
