@@ -234,7 +234,7 @@ task:
   observe_path_offset: false
   observe_last_action: false
 train:
-  total_timesteps: 2883584
+  total_timesteps: 3407872
   seed: 0
   n_envs: 16
   threads: 1
