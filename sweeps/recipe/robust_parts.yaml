@@ -14,3 +14,7 @@ variants:
   no-encoder-offset: [dynamics.encoder_offset=null]
   model-and-offsets: [dynamics.observation_noise=0, dynamics.latency=null,
                       dynamics.push_interval=null, dynamics.push_velocity=null, dynamics.push_recovery=null]
+  # The report's goals ask for kicks, latency, friction and mass, not sensor errors: the model draws
+  # with pushes, and with pushes and latency.
+  model-and-pushes: [dynamics.observation_noise=0, dynamics.latency=null, dynamics.encoder_offset=null]
+  no-sensor-errors: [dynamics.observation_noise=0, dynamics.encoder_offset=null]
