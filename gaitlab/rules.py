@@ -22,7 +22,6 @@ def _positive_or_null(value: Any, cfg: "Config") -> bool:
 ACTIVATIONS = {"relu": "ReLU", "tanh": "Tanh", "elu": "ELU"}  # ppo.policy_kwargs.activation_fn -> torch.nn's
 
 
-
 def _samples_span(value: Any, cfg: Config) -> bool:
     return value is None or (len(value) == 2 and 0 <= value[0] < value[1])
 

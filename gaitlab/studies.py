@@ -215,11 +215,13 @@ def _check_overrides(study: Study, overrides: tuple[str, ...]) -> None:
 def _check_distinct(by_variant: dict[str, Config], variant: str) -> None:
     """Refuses a variant that is the same experiment as an earlier one (an override of the key that
     tells them apart, e.g. style.clearance in a study of style options): a study's variants differ."""
-    labels = {f"{group}.name" for group in GROUPS}
-    experiment = {k: v for k, v in config_module.experiment(by_variant[variant], seed=False).items() if k not in labels}
+    labels = {f"{group}.name" for group in GROUPS}  # an option's name is a label, not the experiment
+
+    def experiment(cfg: Config) -> dict:
+        return {k: v for k, v in config_module.experiment(cfg, seed=False).items() if k not in labels}
+
     for other, cfg in by_variant.items():
-        same = {k: v for k, v in config_module.experiment(cfg, seed=False).items() if k not in labels} == experiment
-        if other != variant and same:
+        if other != variant and experiment(cfg) == experiment(by_variant[variant]):
             raise ConfigError(f"variants {other} and {variant} would be the same experiment with these overrides "
                               "(one sets what tells them apart); drop it, or train the run alone with gaitlab train")
 
