@@ -5,8 +5,9 @@ Two kinds of file hold a policy. A training checkpoint (RUN/checkpoints/step_N.z
 is an SB3 PPO archive: the policy, its optimizer state and the algorithm's data, so that training
 goes on where it stopped (with new episodes: gaitlab.train.seed_from). A policy file
 (RUN/best/model.zip, assets/policies/NAME/model.zip) holds the policy alone, in the layout of SB3's
-`BasePolicy.save`, plus the samples it was trained on: a third of the size. Either loads as an SB3 `ActorCriticPolicy`, whose `predict` takes the env's raw
-observations (any observation normalization is inside it, gaitlab/normalization.py).
+`BasePolicy.save`, plus the samples it was trained on: a third of the size. Either loads as an SB3
+`ActorCriticPolicy`, whose `predict` takes the env's raw observations (any observation normalization
+is inside it, gaitlab/normalization.py).
 """
 
 from __future__ import annotations
