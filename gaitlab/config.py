@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from gaitlab.errors import ConfigError, first_line
-from gaitlab.rules import LEG_SCALE_ALLOWED, is_number, trained_samples, validate
+from gaitlab.rules import LEG_SCALE_ALLOWED, is_number, validate
 from gaitlab.schema import COMMAND_KEYS, GROUPS, STYLE_KEYS, Config, StyleConfig, bounds, is_range
 
 # Keys that change how long or how a run is computed, not what it learns: a resume may change them,

@@ -26,6 +26,7 @@ from gaitlab.config import override_key
 from gaitlab.errors import ConfigError, Interrupted, RunFailed, RunFolderError
 from gaitlab.launchers import LaunchOptions, launch
 from gaitlab.progress import RECENT_EPISODES
+from gaitlab.rules import trained_samples
 from gaitlab.runs import (COMPLETED, STUDY_FILE, RunPaths, append_history, checkpoints, command_line,
                           folder_written_beside, open_run, read_csv, read_history, read_status, write_atomic)
 from gaitlab.schema import Config
@@ -220,7 +221,7 @@ def _at_robot_size(cfg) -> str:
 
 def write_jobs_table(folder: Path, study_plan: Plan, errors: dict[str, Optional[str]]) -> pd.DataFrame:
     """jobs.csv: one row per job, from its status.json and episodes.csv; returns the rows."""
-    rows = [_job_row(Path(folder) / job.name, job, config_module.trained_samples(study_plan.configs[job.name]),
+    rows = [_job_row(Path(folder) / job.name, job, trained_samples(study_plan.configs[job.name]),
                      errors.get(job.name))
             for job in study_plan.jobs]
     table = pd.DataFrame(rows, columns=JOB_COLUMNS)

@@ -27,7 +27,7 @@ from gaitlab.normalization import ObservationNormalizer, UpdateObservationStatis
 # HalvingRate and KLAdaptiveRate also for the checkpoints that pickled them as gaitlab.train.* (gaitlab.schedules).
 from gaitlab.schedules import ActionStdBounds, HalvingRate, KLAdaptiveLearningRate, KLAdaptiveRate, learning_rate  # noqa: F401
 from gaitlab.progress import Progress
-from gaitlab.rules import ACTIVATIONS
+from gaitlab.rules import ACTIVATIONS, trained_samples
 from gaitlab.runs import (COMPLETED, FAILED, INTERRUPTED, RUNNING, CsvLog, RunPaths, checkpoint_path,
                           append_history, checkpoints, command_line, evaluated_checkpoints, create_run_folder,
                           new_run_name, write_atomic, write_status)
@@ -135,7 +135,7 @@ def learn(cfg: Config, run: RunPaths, model: PPO, wall_offset: float) -> RunPath
     stop = StopFlag()
     clock = Clock(wall_offset)
     # At once, before the first progress line (a minute later in a log file): what is being trained.
-    end = config_module.trained_samples(cfg, model.num_timesteps)
+    end = trained_samples(cfg, model.num_timesteps)
     progress = Progress(end, start=model.num_timesteps)  # to the last whole rollout, where PPO stops
     whole = (f" (PPO learns in rollouts of {cfg.ppo.n_steps * cfg.train.n_envs} samples: it stops at most at "
              f"{end})" if end > cfg.train.total_timesteps else "")
